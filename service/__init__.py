@@ -1,0 +1,1 @@
+"""auv-npc guidance service: the NN predictive controller and the MAVLink shell around it."""

@@ -1,0 +1,110 @@
+"""The paper's Figures 2-4 (tracking errors, control wrench, xy path) and the run's health plots, as PNG."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path as FsPath
+
+import numpy as np
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from service.control.reference import Path
+from service.report.metrics import tracking_errors
+
+
+def _finish(fig: plt.Figure, out: FsPath) -> FsPath:
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def plot_errors(t: np.ndarray, eta: np.ndarray, path: Path, lag: float, title: str, out: FsPath) -> FsPath:
+    err = tracking_errors(t, eta, path, lag)
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    labels = ("x error (north) [m]", "y error (east) [m]", "heading error [deg]")
+    series = (err[:, 0], err[:, 1], np.degrees(err[:, 2]))
+    for ax, label, values in zip(axes, labels, series, strict=True):
+        ax.plot(t, values, lw=1.0)
+        ax.axhline(0.0, color="0.6", lw=0.6)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    what = "y(t) - eta_d(t - d)" if lag > 0 else "y(t) - eta_d(t)"
+    axes[0].set_title(f"{title}: tracking errors, {what}")
+    axes[-1].set_xlabel("time [s]")
+    return _finish(fig, out)
+
+
+def plot_wrench(
+    t: np.ndarray, wrench: np.ndarray, limits: Sequence[float] | None, title: str, out: FsPath
+) -> FsPath:
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    labels = ("surge force X [N]", "sway force Y [N]", "yaw torque N [N m]")
+    for i, (ax, label) in enumerate(zip(axes, labels, strict=True)):
+        ax.plot(t, wrench[:, i], lw=1.0)
+        if limits is not None:
+            for sign in (-1, 1):
+                ax.axhline(sign * limits[i], color="tab:red", lw=0.7, ls="--")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"{title}: commanded wrench tau_bar" + (" (dashed: saturation)" if limits else ""))
+    axes[-1].set_xlabel("time [s]")
+    return _finish(fig, out)
+
+
+def plot_path(t: np.ndarray, eta: np.ndarray, path: Path, title: str, out: FsPath) -> FsPath:
+    ref_t = np.linspace(float(t[0]), float(t[-1]), 800) if len(t) else np.zeros(0)
+    ref = np.array([path.sample(float(ti)).eta for ti in ref_t]).reshape(-1, 3)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    # NED: north up the page, east to the right.
+    ax.plot(ref[:, 1], ref[:, 0], color="0.5", ls="--", lw=1.2, label="desired path")
+    ax.plot(eta[:, 1], eta[:, 0], color="tab:blue", lw=1.0, label="vehicle")
+    if len(eta):
+        ax.plot(eta[0, 1], eta[0, 0], "o", color="tab:green", label="start")
+        ax.plot(eta[-1, 1], eta[-1, 0], "s", color="tab:red", label="end")
+    ax.set_xlabel("east y [m]")
+    ax.set_ylabel("north x [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    ax.set_title(f"{title}: path in the horizontal plane")
+    return _finish(fig, out)
+
+
+def plot_series(
+    t: np.ndarray, values: np.ndarray, ylabel: str, title: str, out: FsPath, logy: bool = False
+) -> FsPath:
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(t, values, lw=1.0)
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    return _finish(fig, out)
+
+
+def paper_figures(
+    out_dir: FsPath,
+    t: np.ndarray,
+    eta: np.ndarray,
+    wrench: np.ndarray,
+    path: Path,
+    lag: float,
+    limits: Sequence[float] | None,
+    title: str,
+) -> list[FsPath]:
+    """errors.png, wrench.png and path.png in out_dir."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return [
+        plot_errors(t, eta, path, lag, title, out_dir / "errors.png"),
+        plot_wrench(t, wrench, limits, title, out_dir / "wrench.png"),
+        plot_path(t, eta, path, title, out_dir / "path.png"),
+    ]

@@ -1,0 +1,121 @@
+"""Tracking metrics of a run, as CONTROLLER.md defines them (pure numpy)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from service.control.geometry import wrap_angle
+from service.control.reference import Path
+
+SETTLE_BAND_M = 0.5
+DIVERGED_POSITION_M = 10_000.0
+
+
+@dataclass
+class Trace:
+    """One sample per control step: the state the controller saw and the command it sent."""
+
+    t: list[float] = field(default_factory=list)
+    eta: list[tuple[float, float, float]] = field(default_factory=list)
+    wrench: list[tuple[float, float, float]] = field(default_factory=list)
+    xi_p: list[tuple[float, ...]] = field(default_factory=list)
+    weight_norm: list[float] = field(default_factory=list)
+    step_time_us: list[float] = field(default_factory=list)
+
+    def append(
+        self,
+        t: float,
+        eta: tuple[float, float, float],
+        wrench: tuple[float, float, float],
+        xi_p: tuple[float, ...],
+        weight_norm: float,
+        step_time_us: float,
+    ) -> None:
+        self.t.append(t)
+        self.eta.append(eta)
+        self.wrench.append(wrench)
+        self.xi_p.append(xi_p)
+        self.weight_norm.append(weight_norm)
+        self.step_time_us.append(step_time_us)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+def is_diverged(eta: tuple[float, float, float] | np.ndarray) -> bool:
+    """Non-finite state or a position more than 10 km out."""
+    if not all(math.isfinite(float(v)) for v in eta):
+        return True
+    return math.hypot(float(eta[0]), float(eta[1])) > DIVERGED_POSITION_M
+
+
+def tracking_errors(t: np.ndarray, eta: np.ndarray, path: Path, lag: float) -> np.ndarray:
+    """y(t) - eta_d(t - lag) per sample, heading wrapped to (-pi, pi].
+
+    lag = d for t_ref = t (the paper's w(t) = y(t + d) - eta_d(t), re-indexed), 0 for preview.
+    """
+    err = np.empty((len(t), 3))
+    for i, (ti, e) in enumerate(zip(t, eta, strict=True)):
+        ref = path.sample(float(ti) - lag).eta
+        err[i, 0] = e[0] - ref[0]
+        err[i, 1] = e[1] - ref[1]
+        err[i, 2] = wrap_angle(e[2] - ref[2])
+    return err
+
+
+def settle_time(t: np.ndarray, position_error: np.ndarray, band: float = SETTLE_BAND_M) -> float | None:
+    """First time after which the position error stays under `band` to the end of the run."""
+    outside = np.nonzero(position_error >= band)[0]
+    if len(outside) == 0:
+        return float(t[0]) if len(t) else None
+    last = outside[-1]
+    return float(t[last + 1]) if last + 1 < len(t) else None
+
+
+def _percentile(values: list[float], q: float) -> float | None:
+    return float(np.percentile(values, q)) if values else None
+
+
+def summarise(
+    trace: Trace,
+    path: Path,
+    lag: float,
+    window: tuple[float, float],
+    diverged_at: float | None,
+) -> dict[str, object]:
+    """The metrics.json fields that come from the trace."""
+    t = np.asarray(trace.t, dtype=float)
+    eta = np.asarray(trace.eta, dtype=float).reshape(-1, 3)
+    wrench = np.asarray(trace.wrench, dtype=float).reshape(-1, 3)
+    diverged = diverged_at is not None
+    out: dict[str, object] = {
+        "diverged": diverged,
+        "diverged_at_s": diverged_at,
+        "metrics_window_s": list(window),
+        "error_lag_s": lag,
+        "rms_position_m": None,
+        "rms_heading_deg": None,
+        "max_position_error_m": None,
+        "settle_time_s": None,
+        "peak_wrench": [float(v) for v in np.max(np.abs(wrench), axis=0)] if len(wrench) else None,
+        "peak_wrench_in_window": None,
+        "step_time_us_median": _percentile(trace.step_time_us, 50),
+        "step_time_us_p99": _percentile(trace.step_time_us, 99),
+        "samples": len(t),
+    }
+    if diverged or len(t) == 0:
+        return out
+    err = tracking_errors(t, eta, path, lag)
+    pos = np.hypot(err[:, 0], err[:, 1])
+    in_window = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    if not in_window.any():
+        return out
+    out["rms_position_m"] = float(np.sqrt(np.mean(pos[in_window] ** 2)))
+    out["rms_heading_deg"] = float(np.degrees(np.sqrt(np.mean(err[in_window, 2] ** 2))))
+    out["max_position_error_m"] = float(np.max(pos[in_window]))
+    out["settle_time_s"] = settle_time(t, pos)
+    out["peak_wrench_in_window"] = [float(v) for v in np.max(np.abs(wrench[in_window]), axis=0)]
+    return out

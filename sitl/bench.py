@@ -1,0 +1,93 @@
+"""`auv-npc bench control`: the presets side by side on Example 5, a delay sweep, and the step time."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sitl.commands import run_offline
+
+PRESET_ORDER = ("paper", "default", "none", "oracle")
+SWEEP_PRESETS = ("default", "none", "oracle")
+SWEEP_DELAYS = (0.0, 0.5, 1.0, 2.0, 4.0)
+# oracle only where it answers a question: is the d = 4 s failure the model's or the control law's?
+ORACLE_SWEEP_DELAYS = (4.0,)
+COLUMNS = (
+    ("preset", "preset", "{}"),
+    ("delay_s", "d [s]", "{:g}"),
+    ("diverged", "diverged", "{}"),
+    ("diverged_at_s", "diverged at [s]", "{:.1f}"),
+    ("rms_position_m", "rms pos [m]", "{:.4f}"),
+    ("rms_heading_deg", "rms heading [deg]", "{:.3f}"),
+    ("max_position_error_m", "max pos [m]", "{:.4f}"),
+    ("settle_time_s", "settle [s]", "{:.1f}"),
+    ("peak_wrench", "peak |X|, |Y|, |N|", "{}"),
+    ("step_time_us_median", "step p50 [us]", "{:.0f}"),
+    ("step_time_us_p99", "step p99 [us]", "{:.0f}"),
+)
+
+
+def _cell(row: dict[str, object], key: str, fmt: str) -> str:
+    value = row.get(key)
+    if value is None:
+        return "-"
+    if key == "peak_wrench":
+        return ", ".join(f"{v:.3g}" for v in value)  # type: ignore[union-attr]
+    return fmt.format(value)
+
+
+def markdown_table(rows: list[dict[str, object]]) -> str:
+    head = "| " + " | ".join(title for _, title, _ in COLUMNS) + " |"
+    rule = "|" + "|".join("---" for _ in COLUMNS) + "|"
+    body = ["| " + " | ".join(_cell(r, k, f) for k, _, f in COLUMNS) + " |" for r in rows]
+    return "\n".join([head, rule, *body])
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    if args.bench != "control":
+        raise ValueError(f"unknown benchmark {args.bench!r}")
+    runs: list[tuple[str, float]] = [(p, 2.0) for p in PRESET_ORDER]
+    runs += [(p, d) for p in SWEEP_PRESETS[:2] for d in SWEEP_DELAYS if d != 2.0]
+    runs += [("oracle", d) for d in ORACLE_SWEEP_DELAYS]
+    rows: list[dict[str, object]] = []
+    for i, (label, delay) in enumerate(runs, 1):
+        print(f"[{i}/{len(runs)}] {label} d = {delay:g} s ...", flush=True)
+        metrics = run_offline(label, delay, args.duration, "paper-circle", show_progress=False).metrics()
+        metrics.pop("config")
+        rows.append(metrics)
+    presets = rows[: len(PRESET_ORDER)]
+    sweep = sorted(
+        (r for r in rows if r["preset"] in SWEEP_PRESETS[:2] or r["delay_s"] in ORACLE_SWEEP_DELAYS),
+        key=lambda r: (SWEEP_PRESETS.index(str(r["preset"])), float(r["delay_s"])),  # type: ignore[arg-type]
+    )
+    default = next(r for r in presets if r["preset"] == "default")
+    text = "\n".join(
+        [
+            "## Presets on Example 5, d = 2 s",
+            "",
+            markdown_table(presets),
+            "",
+            "## Delay sweep",
+            "",
+            markdown_table(sweep),
+            "",
+            "Controller step time (default, d = 2 s, ts = 0.05 s): "
+            f"median {default['step_time_us_median']:.0f} us, "
+            f"p99 {default['step_time_us_p99']:.0f} us (target: median < 200 us).",
+            "The paper preset, taken literally, "
+            + (
+                f"diverges (at {presets[0]['diverged_at_s']:.1f} s)."
+                if presets[0]["diverged"]
+                else "does not diverge."
+            ),
+        ]
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench.json").write_text(json.dumps({"presets": presets, "sweep": sweep}, indent=2) + "\n")
+    (out / "bench.md").write_text(text + "\n")
+    print()
+    print(text)
+    print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
+    return 0

@@ -1,0 +1,82 @@
+"""`auv-npc simulate` and `auv-npc demo`: the offline closed loop from the command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from service.control import preset
+from service.scenarios import scenario
+from sitl.dynamics import Environment, InfanteParams
+from sitl.offline import SimResult, simulate, write_outputs
+
+
+def _progress(label: str) -> object:
+    def report(fraction: float) -> None:
+        print(f"\r  {label}: {100 * fraction:5.1f} %", end="", file=sys.stderr, flush=True)
+
+    return report
+
+
+def summary_line(metrics: dict[str, object]) -> str:
+    if metrics["diverged"]:
+        return (
+            f"{metrics['preset']}: DIVERGED at {metrics['diverged_at_s']:.1f} s "
+            f"({metrics['divergence_reason']})"
+        )
+    return (
+        f"{metrics['preset']}: rms position {metrics['rms_position_m']:.4f} m, "
+        f"rms heading {metrics['rms_heading_deg']:.3f} deg, max {metrics['max_position_error_m']:.4f} m, "
+        f"settled at {metrics['settle_time_s']} s, step median {metrics['step_time_us_median']:.0f} us"
+    )
+
+
+def run_offline(
+    label: str,
+    delay: float | None,
+    duration: float | None,
+    scenario_name: str,
+    env: Environment | None = None,
+    params: InfanteParams | None = None,
+    show_progress: bool = True,
+) -> SimResult:
+    sc = scenario(scenario_name)
+    config = preset(label, delay=sc.delay if delay is None else delay)
+    return simulate(
+        label,
+        config,
+        sc,
+        duration,
+        params=params,
+        env=env,
+        progress=_progress(label) if show_progress else None,
+    )  # type: ignore[arg-type]
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    env = Environment(
+        current_north=args.current[0],
+        current_east=args.current[1],
+        saturation=tuple(args.thruster_limit) if args.thruster_limit else None,
+        thruster_lag=args.thruster_lag,
+    )
+    params = InfanteParams().scaled(args.param_scale) if args.param_scale != 1.0 else None
+    result = run_offline(args.preset, args.delay, args.duration, args.scenario, env=env, params=params)
+    out = Path(args.out)
+    metrics = write_outputs(result, out)
+    print(file=sys.stderr)
+    print(summary_line(metrics))
+    print(f"wrote {out / 'metrics.json'}, {out / 'errors.png'}, {out / 'wrench.png'}, {out / 'path.png'}")
+    return 0
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    print("auv-npc demo: Example 5 (20 m circle, d = 2 s, 400 s), default preset, offline closed loop")
+    result = run_offline("default", None, None, "paper-circle")
+    metrics = write_outputs(result, out)
+    print(file=sys.stderr)
+    print(summary_line(metrics))
+    print(f"results in {out}/: metrics.json, errors.png, wrench.png, path.png")
+    return 0

@@ -1,0 +1,59 @@
+import pytest
+
+from service.control.config import PRESETS, ControllerConfig, preset
+
+
+def test_presets_follow_controller_md() -> None:
+    paper, default = PRESETS["paper"], PRESETS["default"]
+    assert (paper.identifier, paper.predictor, paper.reference_timing) == ("paper", "paper", "t")
+    assert (paper.gamma, paper.mu, paper.saturation) == (6.0, 0.3, None)
+    assert (default.identifier, default.predictor, default.reference_timing) == (
+        "series_parallel",
+        "anchored",
+        "preview",
+    )
+    assert (default.gamma, default.mu, default.saturation) == (0.2, 0.3, (2000.0, 2000.0, 2000.0))
+    for p in PRESETS.values():
+        assert (p.a1, p.a2, p.lambda1, p.k_r, p.sigmoid_gain, p.ts, p.weight_signal) == (
+            -3.0,
+            -2.0,
+            2.0,
+            8.0,
+            0.5,
+            0.05,
+            "y_tilde",
+        )
+    assert PRESETS["none"] == default.replace(predictor="none")
+    assert PRESETS["oracle"] == default.replace(predictor="oracle")
+
+
+@pytest.mark.parametrize("delay", [-0.05, -1.0])
+def test_negative_delay_is_refused(delay: float) -> None:
+    with pytest.raises(ValueError, match=">= 0"):
+        ControllerConfig(delay=delay)
+
+
+@pytest.mark.parametrize("delay", [0.07, 1.01, 2.025])
+def test_delay_that_is_not_a_multiple_of_the_period_is_refused(delay: float) -> None:
+    with pytest.raises(ValueError, match="whole number of control periods"):
+        ControllerConfig(delay=delay)
+
+
+def test_multiples_of_the_period_are_accepted() -> None:
+    assert ControllerConfig(delay=0.0).delay_steps == 0
+    assert ControllerConfig(delay=2.0).delay_steps == 40
+    assert ControllerConfig(delay=0.15).delay_steps == 3
+
+
+def test_nan_and_non_hurwitz_options_are_refused() -> None:
+    with pytest.raises(ValueError, match="finite"):
+        ControllerConfig(gamma=float("nan"))
+    with pytest.raises(ValueError, match="Hurwitz"):
+        ControllerConfig(a1=1.0)
+    with pytest.raises(ValueError, match="predictor"):
+        ControllerConfig(predictor="crystal-ball")  # type: ignore[arg-type]
+
+
+def test_unknown_preset_names_the_choices() -> None:
+    with pytest.raises(ValueError, match="paper, default"):
+        preset("fast")
