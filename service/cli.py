@@ -76,10 +76,155 @@ def _demo(args: argparse.Namespace) -> int:
     return run_demo(args)
 
 
+def _sitl(args: argparse.Namespace) -> int:
+    from sitl.commands import run_sitl
+
+    return run_sitl(args)
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from service.commands import run_serve
+
+    return run_serve(args)
+
+
 def _bench(args: argparse.Namespace) -> int:
     from sitl.bench import run_bench
 
     return run_bench(args)
+
+
+def _add_sitl_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "sitl",
+        help="the simulated vehicle: INFANTE behind an ArduSub-like MAVLink endpoint",
+        description="Simulate the AUV and speak MAVLink as ArduSub does, with the link emulated "
+        "in simulated time. Writes DIR/sitl.json on exit (SIGINT/SIGTERM or --duration).",
+    )
+    p.add_argument(
+        "--mavlink",
+        default="udpout:127.0.0.1:14550",
+        metavar="CONNECTION",
+        help="pymavlink connection string (default: %(default)s, towards a service on udpin:)",
+    )
+    p.add_argument(
+        "--clock",
+        choices=("realtime", "lockstep"),
+        default="realtime",
+        help="realtime: wall clock x speedup; lockstep: each state waits for its command",
+    )
+    p.add_argument("--speedup", type=_positive, default=1.0, metavar="K", help="realtime speed factor")
+    p.add_argument(
+        "--delay",
+        type=_non_negative,
+        default=None,
+        metavar="SECONDS",
+        help="uplink (command) delay: the paper's input delay d (default: the scenario's)",
+    )
+    p.add_argument("--downlink-delay", type=_non_negative, default=0.0, metavar="SECONDS", help="state delay")
+    p.add_argument(
+        "--jitter",
+        type=_non_negative,
+        default=0.0,
+        metavar="SECONDS",
+        help="extra uniform [0, J] delay per downlink message",
+    )
+    p.add_argument("--loss", type=float, default=0.0, metavar="P", help="downlink loss probability")
+    p.add_argument(
+        "--duplicate", type=float, default=0.0, metavar="P", help="downlink duplication probability"
+    )
+    p.add_argument("--reorder", type=float, default=0.0, metavar="P", help="downlink reordering probability")
+    p.add_argument("--uplink-loss", type=float, default=0.0, metavar="P", help="command loss probability")
+    p.add_argument("--seed", type=int, default=0, help="link model seed (same seed, same run)")
+    p.add_argument(
+        "--scenario", choices=sorted(SCENARIOS), default="paper-circle", help="start pose and delay"
+    )
+    p.add_argument(
+        "--duration",
+        type=_positive,
+        default=None,
+        metavar="SECONDS",
+        help="stop after this much simulated time (default: run until stopped)",
+    )
+    p.add_argument("--out", default=None, metavar="DIR", help="write sitl.json here on exit")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a vehicle parameter at boot, e.g. SYSID_MYGCS=254 or FS_PILOT_INPUT=2",
+    )
+    p.add_argument(
+        "--lockstep-deadline",
+        type=_positive,
+        default=1.0,
+        metavar="SECONDS",
+        help="wall time a lockstep step waits for its command before counting a miss",
+    )
+    _add_plant_options(p)
+    p.set_defaults(handler=_sitl)
+
+
+def _add_serve_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "serve",
+        help="the guidance service: flies a vehicle over MAVLink",
+        description="Connect to a vehicle (or the SITL), check it, and fly the scenario with the "
+        "NN predictive controller. Never arms unless --arm; neutral on stale state and on exit.",
+    )
+    p.add_argument(
+        "--mavlink",
+        default=None,
+        metavar="CONNECTION",
+        help="pymavlink connection string (default: udpin:0.0.0.0:14550)",
+    )
+    p.add_argument(
+        "--preset", choices=sorted(PRESETS), default=None, help="controller preset (default: default)"
+    )
+    p.add_argument(
+        "--delay",
+        type=_non_negative,
+        default=None,
+        metavar="SECONDS",
+        help="input delay d to compensate (default: the scenario's)",
+    )
+    p.add_argument(
+        "--scenario", choices=sorted(SCENARIOS), default=None, help="mission (default: paper-circle)"
+    )
+    p.add_argument("--arm", action="store_true", default=None, help="set MANUAL mode and arm the vehicle")
+    p.add_argument(
+        "--duration",
+        type=_positive,
+        default=None,
+        metavar="SECONDS",
+        help="stop after this much vehicle time from the first state (exit 0)",
+    )
+    p.add_argument("--out", default=None, metavar="DIR", help="write metrics.json and figures here on exit")
+    p.add_argument("--config", default=None, metavar="FILE", help="TOML file of settings (command line wins)")
+    p.add_argument(
+        "--sysid", type=int, default=None, help="our MAVLink system id (default 255, ArduSub's GCS)"
+    )
+    p.add_argument(
+        "--rate",
+        type=_positive,
+        default=None,
+        metavar="HZ",
+        help="state stream and control rate (default 20 Hz; d must be a multiple of 1/rate)",
+    )
+    p.add_argument(
+        "--stale-timeout",
+        type=_positive,
+        default=None,
+        metavar="SECONDS",
+        help="neutral when the state is older than this (default 0.5 s)",
+    )
+    p.add_argument(
+        "--compensate-age",
+        action="store_true",
+        default=None,
+        help="add the TIMESYNC-measured state age to the predictor's horizon",
+    )
+    p.set_defaults(handler=_serve)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -121,6 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_plant_options(p)
     p.set_defaults(handler=_simulate)
+
+    _add_sitl_parser(sub)
+    _add_serve_parser(sub)
 
     p = sub.add_parser(
         "demo",

@@ -7,6 +7,7 @@ wrench the thrusters actually produce (equal to the command when there is no thr
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -33,7 +34,7 @@ class InfanteParams:
     n_vv: float = 443.0
     u_ref: float = 1.0  # U at which eq. (43)'s linear terms are taken (the paper's u = 1 m/s)
 
-    @property
+    @functools.cached_property
     def inertia(self) -> tuple[float, float, float]:
         """M = diag(m - X_udot, m - Y_vdot, Iz - N_rdot): centre of gravity at the origin."""
         return (self.m - self.x_udot, self.m - self.y_vdot, self.iz - self.n_rdot)
@@ -128,13 +129,23 @@ def rk4(p: InfanteParams, env: Environment, s: PlantState, command: Wrench, h: f
     k3 = derivative(p, env, _axpy(s, 0.5 * h, k2), command)
     k4 = derivative(p, env, _axpy(s, h, k3), command)
     h6 = h / 6.0
-    return tuple(  # type: ignore[return-value]
-        si + h6 * (a + 2.0 * b + 2.0 * c + d) for si, a, b, c, d in zip(s, k1, k2, k3, k4, strict=True)
-    )
+    k = [a + 2.0 * (b + c) + d for a, b, c, d in zip(k1, k2, k3, k4, strict=True)]
+    return _axpy(s, h6, k)  # type: ignore[arg-type]
 
 
 def _axpy(s: PlantState, h: float, k: PlantState) -> PlantState:
-    return tuple(si + h * ki for si, ki in zip(s, k, strict=True))  # type: ignore[return-value]
+    """s + h k for the 9-state, written out: this is the simulator's inner loop."""
+    return (
+        s[0] + h * k[0],
+        s[1] + h * k[1],
+        s[2] + h * k[2],
+        s[3] + h * k[3],
+        s[4] + h * k[4],
+        s[5] + h * k[5],
+        s[6] + h * k[6],
+        s[7] + h * k[7],
+        s[8] + h * k[8],
+    )
 
 
 def initial_state(

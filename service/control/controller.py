@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from service.control.config import ControllerConfig
@@ -32,7 +32,7 @@ class ControlOutput:
     wrench_unsaturated: Command
     saturated: bool
     xi: Xi  # measured (eta, R(psi) nu)
-    xi_p: Xi  # predicted xi at t_ref... the time the command acts
+    xi_p: Xi  # predicted xi at the time the command will act (t + horizon)
     horizon_s: float  # how far ahead xi_p looks: d plus the state's age
     t_ref: float
     reference: PathSample
@@ -48,7 +48,13 @@ class Controller:
     returns is what is sent, and it goes into the delay buffer that the identifier and the predictor use.
     """
 
-    def __init__(self, config: ControllerConfig, path: Path, oracle: Acceleration | None = None) -> None:
+    def __init__(
+        self,
+        config: ControllerConfig,
+        path: Path,
+        oracle: Acceleration | None = None,
+        actuator: Callable[[Command], Command] | None = None,
+    ) -> None:
         if path is None:
             raise ControllerInputError("the controller needs a reference path")
         if config.predictor == "oracle" and oracle is None:
@@ -56,6 +62,9 @@ class Controller:
         self.config = config
         self.path = path
         self._oracle = oracle
+        # What the command channel really delivers (e.g. MANUAL_CONTROL's quantisation): the delay buffer,
+        # the identifier and the predictor must see the command the vehicle gets, not the one we wished for.
+        self._actuator = actuator
         self.reset()
 
     def reset(self) -> None:
@@ -91,9 +100,11 @@ class Controller:
         t_ref = t_now + c.delay if c.reference_timing == "preview" else t_now
         ref = self.path.sample(t_ref)
         law = control_law(xi_p, ref, model, c.lambda1, c.k_r, c.inertia)
+        if not all(math.isfinite(v) for v in (*law.tau_bar, *xi_p)):
+            raise ControllerDiverged(f"non-finite command {law.tau_bar} or prediction at t = {t:.3f} s")
         wrench = saturate(law.tau_bar, c.saturation)
-        if not all(math.isfinite(v) for v in (*wrench, *xi_p)):
-            raise ControllerDiverged(f"non-finite command {wrench} or prediction at t = {t:.3f} s")
+        if self._actuator is not None:
+            wrench = self._actuator(wrench)
 
         self._history.record(t_now, wrench)
         self._t_prev, self._xi_prev, self._sent_prev = t, xi, wrench

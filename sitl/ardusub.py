@@ -1,0 +1,106 @@
+"""ArduSub's behaviour towards a ground station, as far as the service depends on it. Pure: no I/O, no clock.
+
+MANUAL_CONTROL moves the vehicle only when armed, in MANUAL mode, and sent from SYSID_MYGCS; the pilot-input
+failsafe (FS_PILOT_INPUT, FS_PILOT_TIMEOUT) is emulated since ArduSub's own SITL compiles it out.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+from protocol.mavlink import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
+
+MODES = {MODE_STABILIZE: "STABILIZE", MODE_ALT_HOLD: "ALT_HOLD", MODE_MANUAL: "MANUAL"}
+
+FS_PILOT_DISABLED, FS_PILOT_WARN, FS_PILOT_DISARM = 0, 1, 2
+
+# Parameters the vehicle answers for, with ArduSub's defaults; SIM_* are this SITL's link model.
+DEFAULT_PARAMS: dict[str, float] = {
+    "SYSID_THISMAV": 1.0,
+    "SYSID_MYGCS": 255.0,
+    "FS_PILOT_INPUT": float(FS_PILOT_WARN),
+    "FS_PILOT_TIMEOUT": 3.0,
+    "SIM_UPLINK_DLY": 0.0,
+    "SIM_DNLINK_DLY": 0.0,
+    "SIM_JITTER": 0.0,
+    "SIM_LOSS": 0.0,
+    "SIM_DUP": 0.0,
+    "SIM_REORDER": 0.0,
+    "SIM_UP_LOSS": 0.0,
+}
+INTEGER_PARAMS = {"SYSID_THISMAV", "SYSID_MYGCS", "FS_PILOT_INPUT"}
+
+
+@dataclass
+class SubState:
+    params: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PARAMS))
+    armed: bool = False
+    mode: int = MODE_MANUAL
+    last_pilot_input: float | None = None  # sim time of the last accepted MANUAL_CONTROL
+    failsafe: bool = False
+    ignored: Counter[str] = field(default_factory=Counter)
+    applied: int = 0
+    failsafes: int = 0
+    events: list[str] = field(default_factory=list)  # STATUSTEXTs to send
+
+    @property
+    def sysid(self) -> int:
+        return int(self.params["SYSID_THISMAV"])
+
+    def manual_control_gate(self, t: float, source_system: int, target: int) -> str | None:
+        """None if the command is to act, else the reason ArduSub would ignore it."""
+        if target not in (0, self.sysid):
+            reason = "wrong_target"
+        elif source_system != int(self.params["SYSID_MYGCS"]):
+            reason = "wrong_sysid"
+        else:
+            # ArduSub counts any MANUAL_CONTROL from its GCS as pilot input, armed or not.
+            self.last_pilot_input = t
+            if self.failsafe:
+                self.failsafe = False
+                self.events.append("Pilot input restored")
+            if not self.armed:
+                reason = "disarmed"
+            elif self.mode != MODE_MANUAL:
+                reason = "not_manual_mode"
+            else:
+                self.applied += 1
+                return None
+        self.ignored[reason] += 1
+        return reason
+
+    def arm(self, t: float, armed: bool) -> bool:
+        if armed == self.armed:
+            return True
+        if armed:
+            self.last_pilot_input = t  # the failsafe timer starts at arming
+        self.armed = armed
+        self.events.append("Armed" if armed else "Disarmed")
+        return True
+
+    def set_mode(self, mode: int) -> bool:
+        if mode not in MODES:
+            return False
+        self.mode = mode
+        return True
+
+    def check_failsafe(self, t: float) -> bool:
+        """True when the pilot-input failsafe fires now (the caller then neutralises the thrusters)."""
+        action = int(self.params["FS_PILOT_INPUT"])
+        if action == FS_PILOT_DISABLED or not self.armed or self.failsafe or self.last_pilot_input is None:
+            return False
+        if t - self.last_pilot_input <= self.params["FS_PILOT_TIMEOUT"]:
+            return False
+        self.failsafe = True
+        self.failsafes += 1
+        self.events.append("Lost manual control")
+        if action == FS_PILOT_DISARM:
+            self.arm(t, False)
+        return True
+
+    def set_param(self, name: str, value: float) -> bool:
+        if name not in self.params:
+            return False
+        self.params[name] = float(round(value)) if name in INTEGER_PARAMS else float(value)
+        return True

@@ -1,0 +1,79 @@
+"""Starting the real `auv-npc` processes for integration tests, on free loopback ports."""
+
+from __future__ import annotations
+
+import json
+import signal
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+CLI = [sys.executable, "-m", "service.cli"]
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@dataclass
+class Proc:
+    popen: subprocess.Popen[bytes]
+    log: Path
+
+    def text(self) -> str:
+        return self.log.read_text(errors="replace") if self.log.exists() else ""
+
+    def wait_for(self, needle: str, timeout: float) -> str:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            text = self.text()
+            if needle in text:
+                return text
+            if self.popen.poll() is not None:
+                break
+            time.sleep(0.05)
+        raise AssertionError(f"{needle!r} not seen within {timeout} s; output:\n{self.text()}")
+
+    def wait(self, timeout: float) -> int:
+        try:
+            return self.popen.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.popen.kill()
+            raise AssertionError(f"process did not end within {timeout} s; output:\n{self.text()}") from None
+
+    def signal(self, sig: signal.Signals) -> None:
+        if self.popen.poll() is None:
+            self.popen.send_signal(sig)
+
+    def stop(self) -> None:
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGCONT)
+            self.popen.send_signal(signal.SIGTERM)
+            try:
+                self.popen.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+
+
+def start(args: list[str], log: Path) -> Proc:
+    handle = log.open("wb")
+    popen = subprocess.Popen([*CLI, *args], stdout=handle, stderr=subprocess.STDOUT)
+    return Proc(popen, log)
+
+
+def start_pair(tmp: Path, sitl_args: list[str], serve_args: list[str]) -> tuple[Proc, Proc]:
+    port = free_udp_port()
+    service = start(["serve", "--mavlink", f"udpin:127.0.0.1:{port}", *serve_args], tmp / "serve.log")
+    sitl = start(
+        ["sitl", "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(tmp), *sitl_args], tmp / "sitl.log"
+    )
+    return sitl, service
+
+
+def read_json(path: Path) -> dict[str, object]:
+    return json.loads(path.read_text())

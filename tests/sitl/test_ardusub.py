@@ -1,0 +1,48 @@
+from protocol.mavlink import MODE_MANUAL, MODE_STABILIZE
+from sitl.ardusub import FS_PILOT_DISARM, SubState
+
+
+def test_manual_control_acts_only_armed_in_manual_from_the_gcs() -> None:
+    s = SubState()
+    assert s.manual_control_gate(0.0, 255, 1) == "disarmed"
+    s.arm(0.0, True)
+    assert s.manual_control_gate(0.1, 254, 1) == "wrong_sysid"
+    assert s.manual_control_gate(0.1, 255, 7) == "wrong_target"
+    s.set_mode(MODE_STABILIZE)
+    assert s.manual_control_gate(0.2, 255, 1) == "not_manual_mode"
+    s.set_mode(MODE_MANUAL)
+    assert s.manual_control_gate(0.3, 255, 1) is None
+    assert s.applied == 1
+    assert dict(s.ignored) == {"disarmed": 1, "wrong_sysid": 1, "wrong_target": 1, "not_manual_mode": 1}
+
+
+def test_sysid_rule_follows_the_parameter() -> None:
+    s = SubState()
+    s.set_param("SYSID_MYGCS", 254)
+    s.arm(0.0, True)
+    assert s.manual_control_gate(0.1, 255, 1) == "wrong_sysid"
+    assert s.manual_control_gate(0.1, 254, 1) is None
+
+
+def test_pilot_input_failsafe_warns_then_can_disarm() -> None:
+    s = SubState()
+    s.arm(0.0, True)
+    assert not s.check_failsafe(2.9)
+    assert s.check_failsafe(3.1)  # FS_PILOT_TIMEOUT 3 s, FS_PILOT_INPUT 1: neutral, stays armed
+    assert s.armed and s.failsafes == 1
+    assert not s.check_failsafe(3.2)  # fires once
+    s.manual_control_gate(3.3, 255, 1)
+    assert not s.failsafe
+
+    s2 = SubState()
+    s2.set_param("FS_PILOT_INPUT", FS_PILOT_DISARM)
+    s2.arm(10.0, True)
+    assert s2.check_failsafe(13.5)
+    assert not s2.armed
+
+
+def test_unknown_mode_and_param_are_refused() -> None:
+    s = SubState()
+    assert not s.set_mode(4)  # GUIDED is not emulated
+    assert not s.set_param("NOT_A_PARAM", 1.0)
+    assert s.set_param("SYSID_MYGCS", 254.4) and s.params["SYSID_MYGCS"] == 254.0
