@@ -7,6 +7,7 @@ for liveness: HEARTBEAT out at 1 Hz, stale-state neutral, start-up timeouts.
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import resource
@@ -36,6 +37,8 @@ SYSID_PARAMS = ("SYSID_MYGCS", "MAV_GCS_SYSID")  # MAV_GCS_SYSID: newer firmware
 RETRY_S = 1.0
 MAX_TRIES = 5
 NEUTRAL_ON_EXIT = 5
+GC_YOUNG_THRESHOLD = 700  # CPython's own default threshold for generation 0
+GC_MIDDLE_THRESHOLD = 10
 
 
 class Phase(Enum):
@@ -390,6 +393,10 @@ class ServiceApp:
         signal.signal(signal.SIGINT, lambda *_: self.stop(reason="SIGINT"))
         signal.signal(signal.SIGTERM, lambda *_: self.stop(reason="SIGTERM"))
         self.conn = connect(cfg.mavlink, source_system=cfg.sysid, source_component=cfg.compid)
+        # Garbage collection pauses land on whatever state is being answered: collect between states instead.
+        gc.collect()
+        gc.freeze()
+        gc.disable()
         self.events.emit(
             "info",
             "service_start",
@@ -413,9 +420,17 @@ class ServiceApp:
                     self._handle(msg, t_in)
                     if self.exit_code is not None:
                         break
+                self._collect_garbage()
         finally:
+            gc.enable()
             self._shutdown()
         return self.exit_code if self.exit_code is not None else EXIT_OK
+
+    def _collect_garbage(self) -> None:
+        """A young-generation collection right after answering, when the next state is a period away."""
+        young, middle, _ = gc.get_count()
+        if young > GC_YOUNG_THRESHOLD:
+            gc.collect(1 if middle > GC_MIDDLE_THRESHOLD else 0)
 
     def _wait_time(self, now: float) -> float:
         deadlines = [self._next_heartbeat, self._next_timesync if self.phase is Phase.RUNNING else math.inf]

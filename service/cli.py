@@ -297,6 +297,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="simulated time per run (default: the scenario's, 400 s)",
     )
     b.set_defaults(handler=_bench)
+    b = bench.add_parser(
+        "loop",
+        help="SITL + service over MAVLink: lockstep speed, 50 Hz latency, RSS",
+        description="Flies Example 5 in lockstep (speed), then 50 Hz realtime (state-in -> "
+        "command-out latency in the service); prints a table, writes bench.json and bench.md.",
+    )
+    b.add_argument(
+        "--out", default="runs/bench-loop", metavar="DIR", help="output folder (default: %(default)s)"
+    )
+    b.add_argument(
+        "--realtime-seconds",
+        type=_positive,
+        default=20.0,
+        metavar="SECONDS",
+        help="length of the 50 Hz realtime run (default: %(default)s)",
+    )
+    b.set_defaults(handler=_bench)
     return parser
 
 

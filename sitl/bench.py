@@ -45,6 +45,10 @@ def markdown_table(rows: list[dict[str, object]]) -> str:
 
 
 def run_bench(args: argparse.Namespace) -> int:
+    if args.bench == "loop":
+        from sitl.bench_loop import run_bench_loop
+
+        return run_bench_loop(args)
     if args.bench != "control":
         raise ValueError(f"unknown benchmark {args.bench!r}")
     runs: list[tuple[str, float]] = [(p, 2.0) for p in PRESET_ORDER]

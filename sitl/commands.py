@@ -11,6 +11,7 @@ from pathlib import Path
 from service.control import preset
 from service.scenarios import scenario
 from sitl.dynamics import Environment, InfanteParams
+from sitl.launch import fly
 from sitl.link import LinkConfig
 from sitl.offline import SimResult, simulate, write_outputs
 from sitl.server import SitlConfig, SitlServer
@@ -76,13 +77,21 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 
 def run_demo(args: argparse.Namespace) -> int:
+    """SITL (lockstep) + service as two processes over MAVLink on loopback: the Example 5 mission."""
     out = Path(args.out)
-    print("auv-npc demo: Example 5 (20 m circle, d = 2 s, 400 s), default preset, offline closed loop")
-    result = run_offline("default", None, None, "paper-circle")
-    metrics = write_outputs(result, out)
-    print(file=sys.stderr)
+    duration = "400"
+    print("auv-npc demo: SITL (lockstep, d = 2 s) + guidance service over MAVLink/UDP on loopback,")
+    print(f"              Example 5 (20 m circle, {duration} s), default preset. Results in {out}/ ...")
+    metrics, report = fly(
+        out, ["--clock", "lockstep", "--duration", duration], ["--arm", "--duration", duration]
+    )
     print(summary_line(metrics))
-    print(f"results in {out}/: metrics.json, errors.png, wrench.png, path.png")
+    print(
+        f"lockstep: {report['sim_time_s']:.0f} s simulated in {report['stepping_wall_time_s']:.2f} s "
+        f"({report['speed_x']:.0f}x real time), {report['missed_deadlines']} missed deadlines, "
+        f"{metrics['states_received']} states -> {metrics['commands_sent']} MANUAL_CONTROL"
+    )
+    print(f"wrote {out}/metrics.json, sitl.json, errors.png, wrench.png, path.png, serve.log, sitl.log")
     return 0
 
 

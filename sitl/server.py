@@ -117,7 +117,7 @@ class SitlServer:
         self._last_state_delivered = -math.inf
         self._last_heartbeat_wall = -math.inf
         self._stop = False
-        self._boot_wall = time.monotonic()
+        self._clock_started: float | None = None  # wall time when simulated time began to move
 
     # ---- link model and parameters -------------------------------------------------------------------
     def _apply_link_params(self) -> None:
@@ -379,6 +379,8 @@ class SitlServer:
                 self._receive(0.05)
                 self._flush_events()
                 continue
+            if self._clock_started is None:
+                self._clock_started = time.monotonic()
             self._emit_streams()
             self._deliver()
             self._receive(0.0)
@@ -407,6 +409,7 @@ class SitlServer:
     def run_realtime(self) -> None:
         """Step at wall-clock rate times the speedup; commands act d of simulated time after they arrive."""
         wall0, speedup = time.monotonic(), self.config.speedup
+        self._clock_started = wall0
         while not self._done():
             self._heartbeat_if_due()
             target = (time.monotonic() - wall0) * speedup
@@ -458,11 +461,13 @@ class SitlServer:
 
     def report(self, wall_time: float) -> dict[str, object]:
         lc = self.downlink.counters
+        stepping = time.monotonic() - self._clock_started if self._clock_started is not None else 0.0
         return {
             "clock": self.config.clock,
             "sim_time_s": self.t,
             "wall_time_s": wall_time,
-            "speed_x": self.t / wall_time if wall_time > 0 else None,
+            "stepping_wall_time_s": stepping,  # since simulated time began to move
+            "speed_x": self.t / stepping if stepping > 0 else None,
             "missed_deadlines": self.missed_deadlines,
             "commands_applied": self.sub.applied,
             "commands_ignored": dict(self.sub.ignored),

@@ -11,24 +11,18 @@ from pathlib import Path
 
 import pytest
 
-from tests.integration.procs import free_udp_port, read_json, start, start_pair
+from sitl.launch import fly, free_udp_port, read_json, start, start_pair
 
 pytestmark = pytest.mark.integration
 
 
 def _fly_lockstep(tmp: Path, duration: float, extra_sitl: list[str] = ()) -> tuple[dict, dict]:
-    sitl, service = start_pair(
+    return fly(
         tmp,
         ["--clock", "lockstep", "--duration", str(duration), *extra_sitl],
-        ["--arm", "--duration", str(duration), "--out", str(tmp)],
+        ["--arm", "--duration", str(duration)],
+        timeout=120,
     )
-    try:
-        assert service.wait(120) == 0, service.text()
-        assert sitl.wait(30) == 0, sitl.text()
-    finally:
-        sitl.stop()
-        service.stop()
-    return read_json(tmp / "metrics.json"), read_json(tmp / "sitl.json")
 
 
 def test_example_5_through_mavlink_in_lockstep(tmp_path: Path) -> None:

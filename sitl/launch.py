@@ -1,4 +1,4 @@
-"""Starting the real `auv-npc` processes for integration tests, on free loopback ports."""
+"""Starting the real `auv-npc` processes (SITL and service) on free loopback ports: demo, bench, tests."""
 
 from __future__ import annotations
 
@@ -77,3 +77,20 @@ def start_pair(tmp: Path, sitl_args: list[str], serve_args: list[str]) -> tuple[
 
 def read_json(path: Path) -> dict[str, object]:
     return json.loads(path.read_text())
+
+
+def fly(
+    out: Path, sitl_args: list[str], serve_args: list[str], timeout: float = 300.0
+) -> tuple[dict[str, object], dict[str, object]]:
+    """SITL + service until both end on their own: (service metrics.json, sitl.json), both written to out."""
+    out.mkdir(parents=True, exist_ok=True)
+    sitl, service = start_pair(out, sitl_args, [*serve_args, "--out", str(out)])
+    try:
+        code = service.wait(timeout)
+        if code != 0:
+            raise RuntimeError(f"service exited with {code}:\n{service.text()[-3000:]}")
+        sitl.wait(30)
+    finally:
+        sitl.stop()
+        service.stop()
+    return read_json(out / "metrics.json"), read_json(out / "sitl.json")
