@@ -22,6 +22,7 @@ class VehicleState:
     v: float  # sway, m/s
     r: float  # yaw rate, rad/s
     source: str  # "odometry" or "local_position+attitude"
+    z: float = 0.0  # down (depth), m
 
     def is_finite(self) -> bool:
         return all(
@@ -72,6 +73,7 @@ class StateAssembler:
                 v=v,
                 r=att.yawspeed,
                 source="local_position+attitude",
+                z=msg.z,
             )
         if kind == "ODOMETRY":
             # ODOMETRY velocities are in the child (body) frame for MAV_FRAME_BODY_FRD; x, y in the local one.
@@ -85,5 +87,6 @@ class StateAssembler:
                 v=msg.vy,
                 r=msg.yawspeed,
                 source="odometry",
+                z=msg.z,
             )
         return None

@@ -363,6 +363,11 @@ class ServiceApp:
             return False
         return self.intake.last_time - self._first_state_t >= self.cfg.duration - self.cfg.stale_timeout
 
+    @property
+    def error_lag(self) -> float:
+        """How the tracking error is scored: against eta_d(t - d) for t_ref = t, eta_d(t) for preview."""
+        return self.controller_config.delay if self.controller_config.reference_timing == "t" else 0.0
+
     def link_summary(self) -> dict[str, object]:
         return {
             "rtt_s": self.link.rtt_s,
@@ -475,7 +480,7 @@ class ServiceApp:
         end = trace.t[-1] if trace.t else 0.0
         start = self.scenario.metrics_from
         window = (start if end > start else end / 2.0, end)
-        lag = self.controller_config.delay if self.controller_config.reference_timing == "t" else 0.0
+        lag = self.error_lag
         out: dict[str, object] = {
             "preset": self.cfg.preset,
             "scenario": self.scenario.name,
@@ -499,6 +504,8 @@ class ServiceApp:
                 "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
                 "timesync_rtt_s": self.link.rtt_s,
                 "events": dict(self.events.counts),
+                "telemetry_published": getattr(self.telemetry, "published", None),
+                "telemetry_dropped": getattr(self.telemetry, "dropped", None),
                 "stop_reason": self._stop_reason,
             }
         )
@@ -510,7 +517,7 @@ class ServiceApp:
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "metrics.json").write_text(json.dumps(self.metrics(), indent=2) + "\n")
         if len(self.trace) > 1:
-            lag = self.controller_config.delay if self.controller_config.reference_timing == "t" else 0.0
+            lag = self.error_lag
             paper_figures(
                 out_dir,
                 np.asarray(self.trace.t),

@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 
 from service.control.config import PRESETS
 from service.scenarios import SCENARIOS
+from service.telemetry.zconfig import add_zenoh_options
 
 Handler = Callable[[argparse.Namespace], int]
 
@@ -86,6 +87,40 @@ def _serve(args: argparse.Namespace) -> int:
     from service.commands import run_serve
 
     return run_serve(args)
+
+
+def _record(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from service.telemetry.recorder import run_recorder
+    from service.telemetry.zconfig import zenoh_settings_from_args
+
+    return run_recorder(Path(args.out), args.key, zenoh_settings_from_args(args), args.duration)
+
+
+def _monitor(args: argparse.Namespace) -> int:
+    from service.telemetry.monitor import run_monitor
+    from service.telemetry.zconfig import zenoh_settings_from_args
+
+    return run_monitor(zenoh_settings_from_args(args), args.vehicle, args.duration)
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from service.telemetry.plot import plot_recording
+
+    for figure in plot_recording(Path(args.file), Path(args.out), args.vehicle):
+        print(f"wrote {figure}")
+    return 0
+
+
+def _recover(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from service.telemetry.recover import run_recover
+
+    return run_recover(Path(args.src), Path(args.dst))
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -224,7 +259,59 @@ def _add_serve_parser(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="add the TIMESYNC-measured state age to the predictor's horizon",
     )
+    p.add_argument("--vehicle-id", default=None, metavar="ID", help="telemetry keys auv/<ID>/... (default 1)")
+    p.add_argument("--no-telemetry", action="store_true", help="do not publish on Zenoh")
+    add_zenoh_options(p)
     p.set_defaults(handler=_serve)
+
+
+def _add_telemetry_tools(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "record",
+        help="record telemetry from Zenoh into an MCAP file",
+        description="Subscribe to --key and write MCAP: one channel per key, JSON-schema schemas, "
+        "zstd chunks closed every second. SIGINT/SIGTERM finish the file; after a SIGKILL use "
+        "auv-npc mcap-recover.",
+    )
+    p.add_argument("--out", required=True, metavar="FILE.mcap", help="the MCAP file to write")
+    p.add_argument(
+        "--key", default="auv/**", metavar="KEYEXPR", help="Zenoh key expression (default: %(default)s)"
+    )
+    p.add_argument("--duration", type=_positive, default=None, metavar="SECONDS", help="stop after this long")
+    add_zenoh_options(p)
+    p.set_defaults(handler=_record)
+
+    p = sub.add_parser(
+        "monitor",
+        help="live terminal view of the vehicles on Zenoh",
+        description="Position error, wrench, predictor horizon, identifier, link and the last "
+        "events of each vehicle, refreshing in place.",
+    )
+    p.add_argument("--vehicle", default=None, metavar="ID", help="only this vehicle")
+    p.add_argument("--duration", type=_positive, default=None, metavar="SECONDS", help="stop after this long")
+    add_zenoh_options(p)
+    p.set_defaults(handler=_monitor)
+
+    p = sub.add_parser(
+        "plot",
+        help="figures from an MCAP recording",
+        description="errors.png, wrench.png, path.png, link.png and identifier.png from a "
+        "recording alone (a file cut short is read up to its cut).",
+    )
+    p.add_argument("file", metavar="FILE.mcap")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--vehicle", default=None, metavar="ID", help="which vehicle (default: the first)")
+    p.set_defaults(handler=_plot)
+
+    p = sub.add_parser(
+        "mcap-recover",
+        help="make a truncated MCAP file (killed recorder) valid again",
+        description="Reads IN up to its cut and writes every schema, channel, metadata and "
+        "message before it to OUT, with a proper summary and footer.",
+    )
+    p.add_argument("src", metavar="IN")
+    p.add_argument("dst", metavar="OUT")
+    p.set_defaults(handler=_recover)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -269,6 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_sitl_parser(sub)
     _add_serve_parser(sub)
+    _add_telemetry_tools(sub)
 
     p = sub.add_parser(
         "demo",

@@ -5,16 +5,21 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import signal
 import sys
+import time
 from pathlib import Path
 
 from service.control import preset
 from service.scenarios import scenario
+from service.telemetry.plot import plot_recording
 from sitl.dynamics import Environment, InfanteParams
-from sitl.launch import fly
+from sitl.launch import fly, start
 from sitl.link import LinkConfig
 from sitl.offline import SimResult, simulate, write_outputs
 from sitl.server import SitlConfig, SitlServer
+
+RECORDER_GRACE_S = 1.5
 
 
 def _progress(label: str) -> object:
@@ -77,21 +82,47 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 
 def run_demo(args: argparse.Namespace) -> int:
-    """SITL (lockstep) + service as two processes over MAVLink on loopback: the Example 5 mission."""
+    """The embedded set-up: SITL (lockstep) + service + recorder as processes on loopback, Example 5."""
     out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     duration = "400"
-    print("auv-npc demo: SITL (lockstep, d = 2 s) + guidance service over MAVLink/UDP on loopback,")
-    print(f"              Example 5 (20 m circle, {duration} s), default preset. Results in {out}/ ...")
-    metrics, report = fly(
-        out, ["--clock", "lockstep", "--duration", duration], ["--arm", "--duration", duration]
+    mcap = out / "run.mcap"
+    print("auv-npc demo: SITL (lockstep, d = 2 s) + guidance service over MAVLink/UDP + MCAP recorder over")
+    print(
+        f"              Zenoh, all on loopback: Example 5 (20 m circle, {duration} s), default preset "
+        f"-> {out}/"
     )
+    recorder = start(["record", "--out", str(mcap)], out / "record.log")
+    try:
+        recorder.wait_for("recording", 30)
+        metrics, report = fly(
+            out, ["--clock", "lockstep", "--duration", duration], ["--arm", "--duration", duration]
+        )
+        time.sleep(RECORDER_GRACE_S)  # the last samples are still on their way
+    finally:
+        recorder.signal(signal.SIGINT)
+        recorder.wait(30)
     print(summary_line(metrics))
     print(
         f"lockstep: {report['sim_time_s']:.0f} s simulated in {report['stepping_wall_time_s']:.2f} s "
         f"({report['speed_x']:.0f}x real time), {report['missed_deadlines']} missed deadlines, "
         f"{metrics['states_received']} states -> {metrics['commands_sent']} MANUAL_CONTROL"
     )
-    print(f"wrote {out}/metrics.json, sitl.json, errors.png, wrench.png, path.png, serve.log, sitl.log")
+    print(
+        f"telemetry: {metrics['telemetry_published']} messages published, "
+        f"{metrics['telemetry_dropped']} dropped; "
+        f"{recorder.text().strip().splitlines()[-1]}"
+    )
+    figures = plot_recording(mcap, out / "from-mcap")
+    print(
+        f"wrote {out}/: metrics.json, sitl.json, errors.png, wrench.png, path.png, run.mcap, and from the "
+        f"recording alone {', '.join(f.name for f in figures)} in {out / 'from-mcap'}/"
+    )
+    print(
+        f"open {mcap} in Foxglove (File > Open local file): 3D panel shows auv1 in frame 'map', "
+        "the Log panel "
+        "the events"
+    )
     return 0
 
 

@@ -25,8 +25,8 @@ def _finish(fig: plt.Figure, out: FsPath) -> FsPath:
     return out
 
 
-def plot_errors(t: np.ndarray, eta: np.ndarray, path: Path, lag: float, title: str, out: FsPath) -> FsPath:
-    err = tracking_errors(t, eta, path, lag)
+def plot_errors(t: np.ndarray, err: np.ndarray, what: str, title: str, out: FsPath) -> FsPath:
+    """x, y and heading errors (err[:, 2] in rad) against time."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     labels = ("x error (north) [m]", "y error (east) [m]", "heading error [deg]")
     series = (err[:, 0], err[:, 1], np.degrees(err[:, 2]))
@@ -35,10 +35,13 @@ def plot_errors(t: np.ndarray, eta: np.ndarray, path: Path, lag: float, title: s
         ax.axhline(0.0, color="0.6", lw=0.6)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    what = "y(t) - eta_d(t - d)" if lag > 0 else "y(t) - eta_d(t)"
     axes[0].set_title(f"{title}: tracking errors, {what}")
     axes[-1].set_xlabel("time [s]")
     return _finish(fig, out)
+
+
+def error_label(lag: float) -> str:
+    return "y(t) - eta_d(t - d)" if lag > 0 else "y(t) - eta_d(t)"
 
 
 def plot_wrench(
@@ -58,9 +61,8 @@ def plot_wrench(
     return _finish(fig, out)
 
 
-def plot_path(t: np.ndarray, eta: np.ndarray, path: Path, title: str, out: FsPath) -> FsPath:
-    ref_t = np.linspace(float(t[0]), float(t[-1]), 800) if len(t) else np.zeros(0)
-    ref = np.array([path.sample(float(ti)).eta for ti in ref_t]).reshape(-1, 3)
+def plot_path(eta: np.ndarray, ref: np.ndarray, title: str, out: FsPath) -> FsPath:
+    """The vehicle's xy track against the desired path (both (n, >=2) arrays of north, east)."""
     fig, ax = plt.subplots(figsize=(7, 7))
     # NED: north up the page, east to the right.
     ax.plot(ref[:, 1], ref[:, 0], color="0.5", ls="--", lw=1.2, label="desired path")
@@ -101,10 +103,12 @@ def paper_figures(
     limits: Sequence[float] | None,
     title: str,
 ) -> list[FsPath]:
-    """errors.png, wrench.png and path.png in out_dir."""
+    """errors.png, wrench.png and path.png in out_dir, the errors scored as CONTROLLER.md says."""
     out_dir.mkdir(parents=True, exist_ok=True)
+    ref_t = np.linspace(float(t[0]), float(t[-1]), 800) if len(t) else np.zeros(0)
+    ref = np.array([path.sample(float(ti)).eta for ti in ref_t]).reshape(-1, 3)
     return [
-        plot_errors(t, eta, path, lag, title, out_dir / "errors.png"),
+        plot_errors(t, tracking_errors(t, eta, path, lag), error_label(lag), title, out_dir / "errors.png"),
         plot_wrench(t, wrench, limits, title, out_dir / "wrench.png"),
-        plot_path(t, eta, path, title, out_dir / "path.png"),
+        plot_path(eta, ref, title, out_dir / "path.png"),
     ]

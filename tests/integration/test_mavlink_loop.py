@@ -121,10 +121,9 @@ def test_pilot_input_failsafe_fires_when_commands_stop(tmp_path: Path) -> None:
 def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
     (tmp_path / "lock").mkdir()
     lock_metrics, _ = _fly_lockstep(tmp_path / "lock", 120.0)
+    # Realtime: the vehicle clock runs from its own start; the mission is 120 s from the first state.
     sitl, service = start_pair(
-        tmp_path,
-        ["--speedup", "20", "--duration", "125"],
-        ["--arm", "--duration", "120", "--out", str(tmp_path)],
+        tmp_path, ["--speedup", "20"], ["--arm", "--duration", "120", "--out", str(tmp_path)]
     )
     try:
         assert service.wait(60) == 0, service.text()
@@ -133,6 +132,7 @@ def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
         sitl.stop()
     rt = read_json(tmp_path / "metrics.json")
     assert rt["diverged"] is False and lock_metrics["diverged"] is False
+    assert rt["duration_s"] == pytest.approx(120.0, abs=0.1)
     assert rt["rms_position_m"] <= 0.10
     assert rt["rms_position_m"] <= 2.0 * lock_metrics["rms_position_m"] + 0.01
 

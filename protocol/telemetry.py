@@ -1,0 +1,318 @@
+"""The Zenoh key space `auv/<vehicle>/<topic>` and one record type per topic, each with a JSON Schema.
+
+Payloads are JSON so that Foxglove and any Zenoh client can read them. Beside our own records the service
+publishes the vehicle pose, its frame transform and its log in Foxglove's well-known schemas, so an MCAP file
+opens in Foxglove's 3D, plot and log panels with no set-up.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+KEY_ROOT = "auv"
+
+
+def key(vehicle: str, topic: str) -> str:
+    if not vehicle or "/" in vehicle or vehicle.startswith("@") or any(c in vehicle for c in "*$?#"):
+        raise ValueError(f"vehicle id {vehicle!r} cannot be one key chunk")
+    return f"{KEY_ROOT}/{vehicle}/{topic}"
+
+
+def parse_key(text: str) -> tuple[str, str] | None:
+    """(vehicle, topic) of `auv/<vehicle>/<topic>`, None for anything else."""
+    parts = text.split("/")
+    if len(parts) != 3 or parts[0] != KEY_ROOT:
+        return None
+    return parts[1], parts[2]
+
+
+def _vec(n: int, what: str) -> Any:
+    return field(metadata={"length": n, "description": what})
+
+
+def _doc(what: str) -> Any:
+    return field(metadata={"description": what})
+
+
+@dataclass(frozen=True, slots=True)
+class StateRecord:
+    """The vehicle state the controller acted on (NED, heading continuous)."""
+
+    vehicle_time: float = _doc("vehicle clock of the state, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    mission_time: float | None = _doc("s since guidance engaged; null while not engaged")
+    eta: tuple[float, float, float] = _vec(3, "x north m, y east m, psi rad (continuous)")
+    nu: tuple[float, float, float] = _vec(3, "u m/s, v m/s, r rad/s (body)")
+
+
+@dataclass(frozen=True, slots=True)
+class ReferenceRecord:
+    """Where the vehicle should be: eta is the path at the time the tracking error is scored against."""
+
+    vehicle_time: float = _doc("vehicle clock, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    mission_time: float = _doc("s since guidance engaged")
+    eta: tuple[float, float, float] = _vec(3, "path at mission_time - lag (the error's reference)")
+    target_time: float = _doc("t_ref: the path time the controller aims at")
+    eta_target: tuple[float, float, float] = _vec(3, "path at target_time")
+    error: tuple[float, float, float] = _vec(3, "state eta - reference eta, heading wrapped")
+
+
+@dataclass(frozen=True, slots=True)
+class PredictionRecord:
+    """xi_p: the predictor's estimate of xi = (eta, R(psi) nu) when the command acts."""
+
+    vehicle_time: float = _doc("vehicle clock, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    mission_time: float = _doc("s since guidance engaged")
+    horizon_s: float = _doc("how far ahead xi_p looks: d plus the state's age")
+    xi_p: tuple[float, float, float, float, float, float] = _vec(6, "x, y, psi, x_dot, y_dot, psi_dot")
+
+
+@dataclass(frozen=True, slots=True)
+class CommandRecord:
+    """The wrench sent and the MANUAL_CONTROL that carried it."""
+
+    vehicle_time: float = _doc("vehicle clock of the state this answers, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    engaged: bool = _doc("the controller ran (false: neutral)")
+    wrench: tuple[float, float, float] = _vec(3, "X N, Y N, N N m as the vehicle gets it")
+    wrench_unsaturated: tuple[float, float, float] | None = _vec(3, "the law's wrench before saturation")
+    saturated: bool = _doc("saturation clipped at least one axis")
+    manual_control: tuple[int, int, int, int] = _vec(4, "MANUAL_CONTROL x, y, z, r")
+
+
+@dataclass(frozen=True, slots=True)
+class IdentifierRecord:
+    """The online NN identifier: how big its weights are and how well it tracks the vehicle."""
+
+    vehicle_time: float = _doc("vehicle clock, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    weight_norm: float = _doc("||W||_F")
+    estimation_error: tuple[float, float, float] = _vec(3, "y_tilde = y - y_hat")
+    filtered_error: tuple[float, float, float] = _vec(3, "r of eq. (24)")
+
+
+@dataclass(frozen=True, slots=True)
+class LinkRecord:
+    """The MAVLink link and the telemetry's own health."""
+
+    vehicle_time: float | None = _doc("vehicle clock of the latest state, s")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    latency_s: float | None = _doc("TIMESYNC round trip / 2")
+    clock_offset_s: float | None = _doc("vehicle clock minus the service's monotonic clock")
+    states_received: int = _doc("states assembled from MAVLink")
+    commands_sent: int = _doc("MANUAL_CONTROL sent")
+    dropped_states: int = _doc("duplicate, out-of-order or invalid states dropped")
+    bad_frames: int = _doc("corrupt MAVLink frames")
+    telemetry_published: int = _doc("telemetry messages handed to Zenoh")
+    telemetry_dropped: int = _doc("telemetry messages dropped rather than wait")
+
+
+@dataclass(frozen=True, slots=True)
+class EventRecord:
+    """Failsafes, mode and arming changes, errors."""
+
+    vehicle_time: float | None = _doc("vehicle clock, s, where known")
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    level: str = field(metadata={"enum": ["debug", "info", "warn", "error"], "description": "severity"})
+    name: str = _doc("what happened, a stable identifier")
+    message: str = _doc("for people")
+    fields: dict[str, Any] = field(metadata={"description": "details"})
+
+
+@dataclass(frozen=True, slots=True)
+class ConfigRecord:
+    """The service's configuration, published at start (the recorder keeps it as MCAP metadata)."""
+
+    wall_time: float = _doc("service wall clock, s since the epoch")
+    settings: dict[str, Any] = field(metadata={"description": "every setting of the run"})
+
+
+RECORDS: dict[str, type] = {
+    "state": StateRecord,
+    "reference": ReferenceRecord,
+    "prediction": PredictionRecord,
+    "command": CommandRecord,
+    "identifier": IdentifierRecord,
+    "link": LinkRecord,
+    "event": EventRecord,
+    "config": ConfigRecord,
+}
+
+
+# ---- JSON Schemas ------------------------------------------------------------------------------------
+def _type_schema(tp: Any, meta: typing.Mapping[str, Any]) -> dict[str, Any]:
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        inner = _type_schema(args[0], meta)
+        return {"anyOf": [inner, {"type": "null"}]}
+    if tp is float:
+        return {"type": "number"}
+    if tp is int:
+        return {"type": "integer"}
+    if tp is bool:
+        return {"type": "boolean"}
+    if tp is str:
+        return {"type": "string", **({"enum": meta["enum"]} if "enum" in meta else {})}
+    if origin is tuple:
+        args = typing.get_args(tp)
+        n = meta.get("length", len(args))
+        return {"type": "array", "items": _type_schema(args[0], {}), "minItems": n, "maxItems": n}
+    if origin is dict or tp is dict:
+        return {"type": "object"}
+    raise TypeError(f"no JSON Schema for {tp!r}")
+
+
+def record_schema(cls: type) -> dict[str, Any]:
+    hints = typing.get_type_hints(cls)
+    props = {}
+    for f in dataclasses.fields(cls):
+        prop = _type_schema(hints[f.name], f.metadata)
+        if "description" in f.metadata:
+            prop["description"] = f.metadata["description"]
+        props[f.name] = prop
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": f"auv_npc.{cls.__name__}",
+        "description": (cls.__doc__ or "").strip(),
+        "type": "object",
+        "properties": props,
+        "required": [f.name for f in dataclasses.fields(cls)],
+        "additionalProperties": False,
+    }
+
+
+def _number() -> dict[str, str]:
+    return {"type": "number"}
+
+
+def _object(title: str, props: dict[str, Any]) -> dict[str, Any]:
+    return {"title": title, "type": "object", "properties": props, "required": list(props)}
+
+
+_TIME = _object(
+    "time",
+    {
+        "sec": {"type": "integer", "minimum": 0},
+        "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999},
+    },
+)
+_VECTOR3 = _object("foxglove.Vector3", {k: _number() for k in ("x", "y", "z")})
+_QUATERNION = _object("foxglove.Quaternion", {k: _number() for k in ("x", "y", "z", "w")})
+
+FOXGLOVE_SCHEMAS: dict[str, dict[str, Any]] = {
+    "foxglove.PoseInFrame": _object(
+        "foxglove.PoseInFrame",
+        {
+            "timestamp": _TIME,
+            "frame_id": {"type": "string"},
+            "pose": _object("foxglove.Pose", {"position": _VECTOR3, "orientation": _QUATERNION}),
+        },
+    ),
+    "foxglove.FrameTransform": _object(
+        "foxglove.FrameTransform",
+        {
+            "timestamp": _TIME,
+            "parent_frame_id": {"type": "string"},
+            "child_frame_id": {"type": "string"},
+            "translation": _VECTOR3,
+            "rotation": _QUATERNION,
+        },
+    ),
+    "foxglove.Log": _object(
+        "foxglove.Log",
+        {
+            "timestamp": _TIME,
+            "level": {"type": "integer", "enum": [0, 1, 2, 3, 4, 5]},
+            "message": {"type": "string"},
+            "name": {"type": "string"},
+            "file": {"type": "string"},
+            "line": {"type": "integer", "minimum": 0},
+        },
+    ),
+}
+# topic -> Foxglove schema name
+FOXGLOVE_TOPICS = {"pose": "foxglove.PoseInFrame", "tf": "foxglove.FrameTransform", "log": "foxglove.Log"}
+WORLD_FRAME = "map"  # Foxglove's world frame: ENU, z up
+
+
+def schema_for_topic(topic: str) -> tuple[str, dict[str, Any]] | None:
+    """(schema name, JSON Schema) of a topic, None if it is not ours."""
+    if topic in RECORDS:
+        cls = RECORDS[topic]
+        return f"auv_npc.{cls.__name__}", record_schema(cls)
+    if topic in FOXGLOVE_TOPICS:
+        name = FOXGLOVE_TOPICS[topic]
+        return name, FOXGLOVE_SCHEMAS[name]
+    return None
+
+
+# ---- payloads ----------------------------------------------------------------------------------------
+def encode(record: Any) -> bytes:
+    """JSON of a record (or of a plain dict); refuses NaN and infinity, which JSON cannot carry."""
+    data = (
+        {f.name: getattr(record, f.name) for f in dataclasses.fields(record)}
+        if dataclasses.is_dataclass(record)
+        else record
+    )
+    return json.dumps(data, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _time(wall: float) -> dict[str, int]:
+    sec = int(wall)
+    return {"sec": sec, "nsec": min(999_999_999, int((wall - sec) * 1e9))}
+
+
+def ned_pose_to_enu(
+    x: float, y: float, depth: float, psi: float
+) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """NED position and heading to Foxglove's ENU world: (east, north, up) and a quaternion about up."""
+    yaw = math.pi / 2.0 - psi
+    return (y, x, -depth), (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
+
+
+def foxglove_pose(wall: float, x: float, y: float, depth: float, psi: float) -> dict[str, Any]:
+    (ex, ny, up), (qx, qy, qz, qw) = ned_pose_to_enu(x, y, depth, psi)
+    return {
+        "timestamp": _time(wall),
+        "frame_id": WORLD_FRAME,
+        "pose": {
+            "position": {"x": ex, "y": ny, "z": up},
+            "orientation": {"x": qx, "y": qy, "z": qz, "w": qw},
+        },
+    }
+
+
+def foxglove_transform(
+    wall: float, vehicle: str, x: float, y: float, depth: float, psi: float
+) -> dict[str, Any]:
+    (ex, ny, up), (qx, qy, qz, qw) = ned_pose_to_enu(x, y, depth, psi)
+    return {
+        "timestamp": _time(wall),
+        "parent_frame_id": WORLD_FRAME,
+        "child_frame_id": f"auv{vehicle}",
+        "translation": {"x": ex, "y": ny, "z": up},
+        "rotation": {"x": qx, "y": qy, "z": qz, "w": qw},
+    }
+
+
+_LOG_LEVELS = {"debug": 1, "info": 2, "warn": 3, "error": 4}
+
+
+def foxglove_log(event: EventRecord, vehicle: str) -> dict[str, Any]:
+    return {
+        "timestamp": _time(event.wall_time),
+        "level": _LOG_LEVELS.get(event.level, 0),
+        "message": f"{event.name}: {event.message}",
+        "name": f"auv-npc/{vehicle}",
+        "file": "",
+        "line": 0,
+    }

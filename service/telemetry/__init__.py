@@ -1,0 +1,1 @@
+"""Telemetry: the service's Zenoh publisher, and the shore tools (recorder, monitor, plots, MCAP recovery)."""

@@ -1,0 +1,74 @@
+"""`auv-npc plot FILE.mcap --out DIR`: the paper's three figures plus link latency and identifier weights,
+from the recording alone (a file cut short is read up to its cut)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from protocol.telemetry import parse_key
+from service.report.figures import plot_errors, plot_path, plot_series, plot_wrench
+from service.telemetry.mcapio import Contents, read
+
+
+def _vehicles(contents: Contents) -> list[str]:
+    found = {parse_key(c.topic)[0] for c in contents.channels.values() if parse_key(c.topic)}  # type: ignore[index]
+    return sorted(found)
+
+
+def _series(contents: Contents, topic: str, *fields: str) -> tuple[np.ndarray, list[np.ndarray]]:
+    rows = [data for _, data in contents.decoded(topic)]
+    if not rows:
+        return np.zeros(0), [np.zeros((0, 3)) for _ in fields]
+    t = np.array(
+        [r.get("mission_time") if r.get("mission_time") is not None else r["vehicle_time"] for r in rows],
+        dtype=float,
+    )
+    return t, [np.array([r[f] if r[f] is not None else np.nan for r in rows], dtype=float) for f in fields]
+
+
+def plot_recording(path: Path, out: Path, vehicle: str | None = None) -> list[Path]:
+    contents = read(path)
+    vehicles = _vehicles(contents)
+    if not vehicles:
+        raise ValueError(f"{path}: no auv/<vehicle>/... channels in the recording")
+    vid = vehicle or vehicles[0]
+    if vid not in vehicles:
+        raise ValueError(f"{path}: no vehicle {vid!r}; it has {', '.join(vehicles)}")
+    out.mkdir(parents=True, exist_ok=True)
+    title = f"vehicle {vid} (from {path.name})"
+    figures: list[Path] = []
+    t_ref, (ref_eta, ref_err) = _series(contents, f"auv/{vid}/reference", "eta", "error")
+    _, (eta,) = _series(contents, f"auv/{vid}/state", "eta")
+    if len(t_ref):
+        figures.append(plot_errors(t_ref, ref_err, "state - reference", title, out / "errors.png"))
+        engaged = np.array(
+            [r.get("mission_time") is not None for _, r in contents.decoded(f"auv/{vid}/state")]
+        )
+        figures.append(plot_path(eta[engaged] if len(engaged) else eta, ref_eta, title, out / "path.png"))
+    t_cmd, (wrench,) = _series(contents, f"auv/{vid}/command", "wrench")
+    if len(t_cmd):
+        figures.append(plot_wrench(t_cmd, wrench, None, title, out / "wrench.png"))
+    t_link, (latency,) = _series(contents, f"auv/{vid}/link", "latency_s")
+    if len(t_link):
+        figures.append(
+            plot_series(
+                t_link,
+                latency * 1e3,
+                "MAVLink latency (TIMESYNC rtt/2) [ms]",
+                f"{title}: link latency",
+                out / "link.png",
+            )
+        )
+    t_id, (norm,) = _series(contents, f"auv/{vid}/identifier", "weight_norm")
+    if len(t_id):
+        figures.append(
+            plot_series(t_id, norm, "||W||_F", f"{title}: identifier weight norm", out / "identifier.png")
+        )
+    if not figures:
+        raise ValueError(f"{path}: vehicle {vid} has no state, reference or command messages to plot")
+    note = "" if contents.complete else f" (file cut short: {contents.stopped_at}; read up to the cut)"
+    print(f"read {len(contents.messages)} messages{note}", file=sys.stderr)
+    return figures
