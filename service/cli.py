@@ -402,6 +402,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="length of the 50 Hz realtime run (default: %(default)s)",
     )
     b.set_defaults(handler=_bench)
+    b = bench.add_parser(
+        "telemetry",
+        help="recorder throughput, and loop latency with telemetry on vs off",
+        description="Publishes --messages records into a recorder (no loss allowed), then flies "
+        "Example 5 in lockstep with telemetry off and on, alternated; prints the p99 ratio.",
+    )
+    b.add_argument(
+        "--out", default="runs/bench-telemetry", metavar="DIR", help="output folder (default: %(default)s)"
+    )
+    b.add_argument("--messages", type=int, default=200_000, help="messages for the throughput test")
+    b.set_defaults(handler=_bench)
     return parser
 
 

@@ -45,6 +45,10 @@ def markdown_table(rows: list[dict[str, object]]) -> str:
 
 
 def run_bench(args: argparse.Namespace) -> int:
+    if args.bench == "telemetry":
+        from sitl.bench_telemetry import run_bench_telemetry
+
+        return run_bench_telemetry(args)
     if args.bench == "loop":
         from sitl.bench_loop import run_bench_loop
 

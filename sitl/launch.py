@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 CLI = [sys.executable, "-m", "service.cli"]
+SITL_GRACE_S = 5.0
 
 
 def free_udp_port() -> int:
@@ -89,7 +90,10 @@ def fly(
         code = service.wait(timeout)
         if code != 0:
             raise RuntimeError(f"service exited with {code}:\n{service.text()[-3000:]}")
-        sitl.wait(30)
+        try:
+            sitl.popen.wait(timeout=SITL_GRACE_S)  # lockstep and --duration runs end on their own
+        except subprocess.TimeoutExpired:
+            sitl.stop()  # a realtime SITL runs until told: SIGTERM, and it writes sitl.json
     finally:
         sitl.stop()
         service.stop()

@@ -21,6 +21,7 @@ STEP_BUDGET_S = 0.002
 OVERRUNS_IN_A_ROW = 3
 BACKOFF_STEPS = 20
 TOPICS_PER_STEP = 8
+SUBSCRIBER_WAIT_S = 1.5
 
 
 class ZenohTelemetry:
@@ -42,12 +43,23 @@ class ZenohTelemetry:
             )
             for topic in (*RECORDS, *FOXGLOVE_TOPICS)
         }
+        self._wait_for_subscribers()
         self.published = 0
         self.dropped = 0
         self._skip = 0
         self._in_a_row = 0
         self._overruns = 0
         self._closed = False
+
+    def _wait_for_subscribers(self) -> None:
+        """At start-up only: a recorder's subscription takes a moment to reach us after the session connects,
+        and what is published before that is not sent. With no peer at all there is nobody to wait for."""
+        info = self._session.info
+        if not (list(info.peers_zid()) or list(info.routers_zid())):
+            return
+        deadline = time.monotonic() + SUBSCRIBER_WAIT_S
+        while time.monotonic() < deadline and not self._publishers["state"].matching_status.matching:
+            time.sleep(0.01)
 
     def _put(self, topic: str, payload: Any) -> None:
         try:

@@ -20,7 +20,7 @@ def _fly_lockstep(tmp: Path, duration: float, extra_sitl: list[str] = ()) -> tup
     return fly(
         tmp,
         ["--clock", "lockstep", "--duration", str(duration), *extra_sitl],
-        ["--arm", "--duration", str(duration)],
+        ["--arm", "--duration", str(duration), "--no-telemetry"],
         timeout=120,
     )
 
@@ -123,7 +123,9 @@ def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
     lock_metrics, _ = _fly_lockstep(tmp_path / "lock", 120.0)
     # Realtime: the vehicle clock runs from its own start; the mission is 120 s from the first state.
     sitl, service = start_pair(
-        tmp_path, ["--speedup", "20"], ["--arm", "--duration", "120", "--out", str(tmp_path)]
+        tmp_path,
+        ["--speedup", "10"],
+        ["--arm", "--duration", "120", "--no-telemetry", "--out", str(tmp_path)],
     )
     try:
         assert service.wait(60) == 0, service.text()

@@ -1,0 +1,162 @@
+"""`auv-npc bench telemetry`: recorder throughput without loss, and the control loop's latency with telemetry
+on versus off, as a ratio in one run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import socket
+import statistics
+import time
+from pathlib import Path
+
+from mcap.reader import make_reader
+
+from protocol.telemetry import StateRecord, encode
+from sitl.launch import Proc, fly, start
+
+TARGET_MSG_S = 20_000
+TARGET_P99_RATIO = 1.10
+LOOP_REPEATS = 2
+
+
+def _free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _start_recorder(out: Path, endpoint: str) -> Proc:
+    rec = start(["record", "--out", str(out), "--zenoh-listen", endpoint], out.with_suffix(".log"))
+    rec.wait_for("recording", 30)
+    return rec
+
+
+def _stop(rec: Proc) -> None:
+    rec.signal(signal.SIGINT)
+    rec.wait(120)
+
+
+def recorder_throughput(out: Path, messages: int) -> dict[str, float]:
+    """Publish `messages` state records as fast as a reliable, blocking publisher can; count those written."""
+    import zenoh
+
+    from service.config import ZenohSettings
+    from service.telemetry.zconfig import zenoh_config
+
+    endpoint = f"tcp/127.0.0.1:{_free_tcp_port()}"
+    mcap = out / "throughput.mcap"
+    rec = _start_recorder(mcap, endpoint)
+    session = zenoh.open(zenoh_config(ZenohSettings(connect=(endpoint,))))
+    try:
+        pub = session.declare_publisher(
+            "auv/bench/state",
+            congestion_control=zenoh.CongestionControl.BLOCK,
+            reliability=zenoh.Reliability.RELIABLE,
+        )
+        deadline = time.monotonic() + 10
+        while not pub.matching_status.matching and time.monotonic() < deadline:
+            time.sleep(0.01)
+        payloads = [
+            encode(StateRecord(0.05 * i, 1.7e9 + i, 0.05 * i, (i * 0.01, 20.0, 0.1), (0.5, 0.0, 0.01)))
+            for i in range(messages)
+        ]
+        t0 = time.perf_counter()
+        for payload in payloads:
+            pub.put(payload)
+        publish_s = time.perf_counter() - t0
+        time.sleep(2.0)
+    finally:
+        session.close()
+        _stop(rec)
+    with mcap.open("rb") as f:
+        reader = make_reader(f)
+        times = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+    span = (max(times) - min(times)) / 1e9 if len(times) > 1 else float("nan")
+    return {
+        "published": messages,
+        "recorded": len(times),
+        "lost": messages - len(times),
+        "recorder_msg_per_s": len(times) / span if span > 0 else float("nan"),
+        "publisher_msg_per_s": messages / publish_s,
+    }
+
+
+def loop_latency(out: Path, clock: str) -> dict[str, object]:
+    """Example 5 with telemetry off (--no-telemetry) and on (with a recorder), alternated.
+
+    realtime (20 Hz at 5x, 120 s): the machine has room, as beside a vehicle; lockstep (400 s): both cores
+    are busy with SITL and service already, so the recorder's own CPU shows in the tail too.
+    """
+    runs: dict[str, list[float]] = {"off": [], "on": []}
+    drops: list[int] = []
+    if clock == "realtime":
+        sitl_args, mission = ["--clock", "realtime", "--speedup", "5"], "120"
+    else:
+        sitl_args, mission = ["--clock", "lockstep", "--duration", "400"], "400"
+    for i in range(LOOP_REPEATS):
+        for mode in ("off", "on"):
+            print(f"  {clock} loop, telemetry {mode} ({i + 1}/{LOOP_REPEATS}) ...", flush=True)
+            run_dir = out / f"loop-{clock}-{mode}-{i + 1}"
+            run_dir.mkdir(parents=True, exist_ok=True)
+            if mode == "off":
+                metrics, _ = fly(run_dir, sitl_args, ["--arm", "--duration", mission, "--no-telemetry"])
+            else:
+                endpoint = f"tcp/127.0.0.1:{_free_tcp_port()}"
+                rec = _start_recorder(run_dir / "run.mcap", endpoint)
+                try:
+                    metrics, _ = fly(
+                        run_dir, sitl_args, ["--arm", "--duration", mission, "--zenoh-connect", endpoint]
+                    )
+                    time.sleep(1.5)
+                finally:
+                    _stop(rec)
+                drops.append(int(metrics["telemetry_dropped"]))  # type: ignore[arg-type]
+            runs[mode].append(float(metrics["latency_us_p99"]))  # type: ignore[arg-type]
+    off, on = statistics.mean(runs["off"]), statistics.mean(runs["on"])
+    return {
+        "clock": clock,
+        "p99_us_off": runs["off"],
+        "p99_us_on": runs["on"],
+        "p99_ratio_on_over_off": on / off,
+        "telemetry_dropped": drops,
+    }
+
+
+def run_bench_telemetry(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"[1/2] recorder throughput: {args.messages} messages through Zenoh into MCAP ...", flush=True)
+    thr = recorder_throughput(out, args.messages)
+    print("[2/2] control-loop latency, telemetry off vs on, alternated ...", flush=True)
+    loops = [loop_latency(out, "realtime"), loop_latency(out, "lockstep")]
+    result = {"recorder": thr, "loop": loops}
+    rows = [
+        (
+            "recorder throughput",
+            f"{thr['recorder_msg_per_s']:,.0f} msg/s recorded, {thr['lost']} of "
+            f"{thr['published']:,} lost (publisher {thr['publisher_msg_per_s']:,.0f} msg/s)",
+            f">= {TARGET_MSG_S:,} msg/s, no loss",
+        ),
+    ]
+    for lat in loops:
+        off = ", ".join(f"{v:.0f}" for v in lat["p99_us_off"])  # type: ignore[attr-defined]
+        on = ", ".join(f"{v:.0f}" for v in lat["p99_us_on"])  # type: ignore[attr-defined]
+        rows.append(
+            (
+                f"loop p99 latency on / off, {lat['clock']}",
+                f"{lat['p99_ratio_on_over_off']:.3f} (off {off} us; on {on} us; "
+                f"telemetry dropped {lat['telemetry_dropped']})",
+                f"<= {TARGET_P99_RATIO:.2f}" if lat["clock"] == "realtime" else "(reported)",
+            )
+        )
+    text = "\n".join(
+        ["| measure | result | target |", "|---|---|---|", *(f"| {a} | {b} | {c} |" for a, b, c in rows)]
+    )
+    (out / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
+    (out / "bench.md").write_text(text + "\n")
+    print()
+    print(text)
+    print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
+    return 0

@@ -1,0 +1,122 @@
+import io
+import json
+import math
+
+import jsonschema
+import pytest
+
+from protocol.command import DEFAULT_FULL_SCALE
+from protocol.state import VehicleState
+from protocol.telemetry import (
+    FOXGLOVE_SCHEMAS,
+    RECORDS,
+    ConfigRecord,
+    EventRecord,
+    StateRecord,
+    encode,
+    foxglove_log,
+    key,
+    ned_pose_to_enu,
+    parse_key,
+    record_schema,
+    schema_for_topic,
+)
+from service.control import preset
+from service.events import EventLog
+from service.guidance import Guidance
+from service.intake import Intake, Verdict
+from service.scenarios import scenario
+from service.telemetry.records import step_records
+
+
+def _validate(topic: str, payload: object) -> None:
+    found = schema_for_topic(topic)
+    assert found is not None, topic
+    jsonschema.validate(json.loads(encode(payload)), found[1])
+
+
+def _steps(engage: bool) -> list[tuple[str, object]]:
+    sc = scenario("paper-circle")
+    g = Guidance(preset("default"), sc, DEFAULT_FULL_SCALE, EventLog(io.StringIO()))
+    out = []
+    for k in range(3):
+        state = VehicleState(0.05 * k, 0.1 * k, 20.0, 3.1, 0.2, 0.0, 0.01, "test", z=5.0)
+        d = g.decide(
+            Intake(Verdict.OK, state.t, (state.x, state.y, state.psi), (state.u, state.v, state.r)), engage
+        )
+        link = {
+            "rtt_s": 0.0004,
+            "clock_offset_s": 1.5,
+            "states_received": k + 1,
+            "commands_sent": k + 1,
+            "dropped_states": 0,
+            "bad_frames": 0,
+        }
+        out += step_records("1", 1.7e9 + k, state, (state.x, state.y, state.psi), d, sc.path, 0.0, link)
+    return out
+
+
+@pytest.mark.parametrize("engage", [True, False])
+def test_every_step_record_matches_its_schema(engage: bool) -> None:
+    records = _steps(engage)
+    topics = {t for t, _ in records}
+    expected = {"state", "command", "link", "pose", "tf"} | (
+        {"reference", "prediction", "identifier"} if engage else set()
+    )
+    assert topics == expected
+    for topic, payload in records:
+        _validate(topic, payload)
+
+
+def test_schemas_reject_what_their_records_are_not() -> None:
+    schema = record_schema(StateRecord)
+    good = json.loads(encode(StateRecord(1.0, 2.0, None, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))))
+    jsonschema.validate(good, schema)
+    for bad in (
+        {**good, "eta": [0.0, 0.0]},
+        {**good, "vehicle_time": "soon"},
+        {k: v for k, v in good.items() if k != "nu"},
+        {**good, "extra": 1},
+    ):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate(bad, schema)
+
+
+def test_every_record_type_has_a_valid_schema() -> None:
+    for topic, cls in RECORDS.items():
+        schema = record_schema(cls)
+        jsonschema.Draft202012Validator.check_schema(schema)
+        assert schema["title"] == f"auv_npc.{cls.__name__}" and schema_for_topic(topic)[1] == schema
+    for schema in FOXGLOVE_SCHEMAS.values():
+        jsonschema.Draft202012Validator.check_schema(schema)
+
+
+def test_event_log_and_config_records() -> None:
+    event = EventRecord(None, 1.7e9, "warn", "state_stale", "no fresh state", {"wall_age_s": 0.5})
+    _validate("event", event)
+    _validate("log", foxglove_log(event, "1"))
+    assert foxglove_log(event, "1")["level"] == 3  # foxglove WARNING
+    _validate("config", ConfigRecord(1.7e9, {"preset": "default", "delay": 2.0}))
+
+
+def test_nan_cannot_be_encoded() -> None:
+    with pytest.raises(ValueError):
+        encode(StateRecord(math.nan, 0.0, None, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+
+
+def test_ned_to_foxglove_enu() -> None:
+    (e, n, up), q = ned_pose_to_enu(x=3.0, y=4.0, depth=5.0, psi=0.0)  # heading north
+    assert (e, n, up) == (4.0, 3.0, -5.0)
+    yaw = 2 * math.atan2(q[2], q[3])
+    assert yaw == pytest.approx(math.pi / 2)  # north is +90 deg from ENU's x (east)
+    _, q_east = ned_pose_to_enu(0.0, 0.0, 0.0, math.pi / 2)
+    assert 2 * math.atan2(q_east[2], q_east[3]) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_key_space() -> None:
+    assert key("1", "state") == "auv/1/state"
+    assert parse_key("auv/7/command") == ("7", "command")
+    assert parse_key("other/7/command") is None and parse_key("auv/7") is None
+    for bad in ("", "a/b", "@x", "*"):
+        with pytest.raises(ValueError):
+            key(bad, "state")

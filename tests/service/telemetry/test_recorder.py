@@ -1,0 +1,110 @@
+"""The recorder and mcap-recover on real MCAP files, read back with the mcap reader."""
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from protocol.telemetry import StateRecord, encode
+from service.telemetry.mcapio import read
+from service.telemetry.recorder import McapRecorder
+from service.telemetry.recover import recover
+
+
+class _Sample:
+    """What the recorder reads of a zenoh.Sample: its key and payload."""
+
+    def __init__(self, key: str, data: bytes) -> None:
+        self.key_expr = key
+        self.payload = self
+
+        self._data = data
+
+    def to_bytes(self) -> bytes:
+        return self._data
+
+
+def _state(i: int) -> bytes:
+    return encode(StateRecord(0.05 * i, 1.7e9, 0.05 * i, (float(i), 0.0, 0.0), (0.0, 0.0, 0.0)))
+
+
+def test_recorder_writes_one_channel_per_key_with_schemas_and_metadata(tmp_path: Path) -> None:
+    out = tmp_path / "r.mcap"
+    rec = McapRecorder(out, {"note": "test"})
+    for i in range(100):
+        rec.on_sample(_Sample("auv/1/state", _state(i)))
+        rec.on_sample(_Sample("auv/2/state", _state(i)))
+        rec.on_sample(_Sample("auv/1/custom", b'{"x": 1}'))
+    rec.on_sample(_Sample("auv/1/config", encode({"wall_time": 1.0, "settings": {"preset": "paper"}})))
+    rec.close()
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        topics = {c.topic: c for c in summary.channels.values()}
+        assert set(topics) == {"auv/1/state", "auv/2/state", "auv/1/custom", "auv/1/config"}
+        schema = summary.schemas[topics["auv/1/state"].schema_id]
+        assert (schema.name, schema.encoding) == ("auv_npc.StateRecord", "jsonschema")
+        assert json.loads(schema.data)["title"] == "auv_npc.StateRecord"
+        assert topics["auv/1/custom"].schema_id == 0  # unknown topic: schemaless JSON
+        counts = summary.statistics.channel_message_counts
+        assert counts[topics["auv/1/state"].id] == 100
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+        assert meta["recorder"] == {"note": "test"}
+        assert json.loads(meta["auv/1/config"]["preset"]) == "paper"
+        last: dict[int, int] = {}
+        for _, channel, message in reader.iter_messages(log_time_order=False):
+            assert message.log_time >= last.get(channel.id, 0)
+            last[channel.id] = message.log_time
+
+
+def test_a_killed_recorder_loses_only_what_came_after_the_last_flush(tmp_path: Path) -> None:
+    out = tmp_path / "live.mcap"
+    rec = McapRecorder(out, {})
+    for i in range(300):
+        rec.on_sample(_Sample("auv/1/state", _state(i)))
+    rec.drain()
+    rec.flush()  # what the one-second timer does
+    for i in range(300, 350):
+        rec.on_sample(_Sample("auv/1/state", _state(i)))
+    rec.drain()  # written into the open chunk, not flushed: lost with the process
+    cut = tmp_path / "cut.mcap"
+    shutil.copy(out, cut)  # the file as a SIGKILL would leave it (no finish(), no footer)
+    with cut.open("rb") as f, pytest.raises(Exception):  # noqa: B017 - whatever the reader raises, it cannot
+        make_reader(f).get_summary().statistics  # noqa: B018
+    contents = read(cut)
+    assert not contents.complete and len(contents.messages) == 300
+    fixed = tmp_path / "fixed.mcap"
+    report = recover(cut, fixed)
+    assert report["messages"] == 300 and report["source_complete"] is False
+    with fixed.open("rb") as f:
+        reader = make_reader(f)
+        assert reader.get_summary().statistics.message_count == 300
+        xs = [json.loads(m.data)["eta"][0] for _, _, m in reader.iter_messages()]
+    assert xs == [float(i) for i in range(300)]
+    rec.close()
+
+
+def test_recover_refuses_nonsense(tmp_path: Path) -> None:
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"not an mcap file at all")
+    with pytest.raises(ValueError, match="no MCAP records"):
+        recover(junk, tmp_path / "out.mcap")
+    with pytest.raises(ValueError, match="differ"):
+        recover(junk, junk)
+    with pytest.raises(ValueError, match="does not exist"):
+        recover(tmp_path / "missing.mcap", tmp_path / "out.mcap")
+
+
+def test_flush_happens_on_the_one_second_timer(tmp_path: Path) -> None:
+    rec = McapRecorder(tmp_path / "t.mcap", {})
+    rec.on_sample(_Sample("auv/1/state", _state(0)))
+    rec.drain()
+    assert rec.stats.flushes == 0
+    time.sleep(1.05)
+    rec.on_sample(_Sample("auv/1/state", _state(1)))
+    rec.drain()
+    assert rec.stats.flushes == 1
+    rec.close()
