@@ -8,6 +8,7 @@ opens in Foxglove's 3D, plot and log panels with no set-up.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import types
@@ -256,14 +257,21 @@ def schema_for_topic(topic: str) -> tuple[str, dict[str, Any]] | None:
 
 
 # ---- payloads ----------------------------------------------------------------------------------------
+# One encoder for every payload: json.dumps with options builds a new one per call, which costs more than the
+# encoding of these small records itself.
+_JSON = json.JSONEncoder(separators=(",", ":"), allow_nan=False)
+
+
+@functools.cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
 def encode(record: Any) -> bytes:
     """JSON of a record (or of a plain dict); refuses NaN and infinity, which JSON cannot carry."""
-    data = (
-        {f.name: getattr(record, f.name) for f in dataclasses.fields(record)}
-        if dataclasses.is_dataclass(record)
-        else record
-    )
-    return json.dumps(data, separators=(",", ":"), allow_nan=False).encode()
+    if dataclasses.is_dataclass(record):
+        record = {name: getattr(record, name) for name in _field_names(type(record))}
+    return _JSON.encode(record).encode()
 
 
 def _time(wall: float) -> dict[str, int]:

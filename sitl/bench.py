@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
+from sitl.bench_report import write_report
 from sitl.commands import run_offline
 
 PRESET_ORDER = ("paper", "default", "none", "oracle")
@@ -91,11 +91,5 @@ def run_bench(args: argparse.Namespace) -> int:
             ),
         ]
     )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "bench.json").write_text(json.dumps({"presets": presets, "sweep": sweep}, indent=2) + "\n")
-    (out / "bench.md").write_text(text + "\n")
-    print()
-    print(text)
-    print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
+    write_report(Path(args.out), {"presets": presets, "sweep": sweep}, text)
     return 0

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from pathlib import Path
 
+from sitl.bench_report import measure_table, write_report
 from sitl.launch import fly
 
 TARGET_SPEED_X = 200.0
@@ -17,32 +17,40 @@ TARGET_P99_US = 1000.0
 def run_bench_loop(args: argparse.Namespace) -> int:
     out = Path(args.out)
     mission = "400"
-    speeds: list[float] = []
+    speeds: dict[str, list[float]] = {"off": [], "on": []}
     lock_metrics: dict[str, object] = {}
     lock_sitl: dict[str, object] = {}
+    steps = 2 * LOCKSTEP_REPEATS + 1
     for i in range(LOCKSTEP_REPEATS):
-        # the machine is shared: the median of a few runs is the figure, each run is reported too
-        print(f"[{i + 1}/{LOCKSTEP_REPEATS + 1}] lockstep: Example 5, {mission} s, d = 2 s ...", flush=True)
-        lock_metrics, lock_sitl = fly(
-            out / f"lockstep-{i + 1}",
-            ["--clock", "lockstep", "--duration", mission],
-            ["--arm", "--duration", mission],
-        )
-        speeds.append(float(lock_sitl["speed_x"]))  # type: ignore[arg-type]
+        # the machine is shared: the median of a few runs is the figure, each run is reported too; telemetry
+        # off and on (the default: published on Zenoh, no recorder), alternated
+        for mode in ("off", "on"):
+            n = 2 * i + (mode == "on") + 1
+            print(
+                f"[{n}/{steps}] lockstep: Example 5, {mission} s, d = 2 s, telemetry {mode} ...", flush=True
+            )
+            extra = ["--no-telemetry"] if mode == "off" else []
+            lock_metrics, lock_sitl = fly(
+                out / f"lockstep-telemetry-{mode}-{i + 1}",
+                ["--clock", "lockstep", "--duration", mission],
+                ["--arm", "--duration", mission, *extra],
+            )
+            speeds[mode].append(float(lock_sitl["speed_x"]))  # type: ignore[arg-type]
     seconds = f"{args.realtime_seconds:g}"
     print(
-        f"[{LOCKSTEP_REPEATS + 1}/{LOCKSTEP_REPEATS + 1}] realtime: 50 Hz state and control, {seconds} s of "
-        "wall time ...",
+        f"[{steps}/{steps}] realtime: 50 Hz state and control, {seconds} s of wall time ...",
         flush=True,
     )
     rt_metrics, _ = fly(
         out / "realtime-50hz",
-        ["--clock", "realtime", "--duration", seconds],
+        ["--clock", "realtime"],  # runs until fly() stops it: the mission is the service's --duration
         ["--arm", "--rate", "50", "--duration", seconds],
     )
     result = {
-        "lockstep_speed_x": statistics.median(speeds),
-        "lockstep_speed_x_runs": speeds,
+        "lockstep_speed_x": statistics.median(speeds["off"]),
+        "lockstep_speed_x_runs": speeds["off"],
+        "lockstep_speed_x_with_telemetry": statistics.median(speeds["on"]),
+        "lockstep_speed_x_with_telemetry_runs": speeds["on"],
         "lockstep_sim_time_s": lock_sitl["sim_time_s"],
         "lockstep_wall_time_s": lock_sitl["stepping_wall_time_s"],
         "lockstep_missed_deadlines": lock_sitl["missed_deadlines"],
@@ -55,11 +63,17 @@ def run_bench_loop(args: argparse.Namespace) -> int:
     lat = result["realtime_50hz_latency_us"]
     rows = [
         (
-            "lockstep speed (400 s mission)",
-            f"median {result['lockstep_speed_x']:.0f}x real time of "
-            f"{', '.join(f'{s:.0f}' for s in speeds)}x; "
+            "lockstep speed, 400 s mission, telemetry off",
+            f"median {result['lockstep_speed_x']:.0f}x real time (runs "
+            f"{', '.join(f'{s:.0f}' for s in speeds['off'])}x); "
             f"{result['lockstep_missed_deadlines']} missed deadlines",
             f">= {TARGET_SPEED_X:.0f}x",
+        ),
+        (
+            "lockstep speed, 400 s mission, telemetry on",
+            f"median {result['lockstep_speed_x_with_telemetry']:.0f}x real time (runs "
+            f"{', '.join(f'{s:.0f}' for s in speeds['on'])}x)",
+            "-",
         ),
         (
             "state-in -> command-out, 50 Hz realtime",
@@ -69,13 +83,5 @@ def run_bench_loop(args: argparse.Namespace) -> int:
         ),
         ("service peak RSS", f"{result['service_peak_rss_mb']:.0f} MB", "-"),
     ]
-    text = "\n".join(
-        ["| measure | result | target |", "|---|---|---|", *(f"| {a} | {b} | {c} |" for a, b, c in rows)]
-    )
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
-    (out / "bench.md").write_text(text + "\n")
-    print()
-    print(text)
-    print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
+    write_report(out, result, measure_table(rows))
     return 0

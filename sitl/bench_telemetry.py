@@ -4,7 +4,6 @@ on versus off, as a ratio in one run."""
 from __future__ import annotations
 
 import argparse
-import json
 import signal
 import socket
 import statistics
@@ -14,6 +13,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from protocol.telemetry import StateRecord, encode
+from sitl.bench_report import measure_table, write_report
 from sitl.launch import Proc, fly, start
 
 TARGET_MSG_S = 20_000
@@ -151,12 +151,5 @@ def run_bench_telemetry(args: argparse.Namespace) -> int:
                 f"<= {TARGET_P99_RATIO:.2f}" if lat["clock"] == "realtime" else "(reported)",
             )
         )
-    text = "\n".join(
-        ["| measure | result | target |", "|---|---|---|", *(f"| {a} | {b} | {c} |" for a, b, c in rows)]
-    )
-    (out / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
-    (out / "bench.md").write_text(text + "\n")
-    print()
-    print(text)
-    print(f"\nwrote {out / 'bench.json'} and {out / 'bench.md'}")
+    write_report(out, result, measure_table(rows))
     return 0

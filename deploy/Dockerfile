@@ -1,0 +1,13 @@
+# A container for the service (or the shore tools: override the command).
+#   docker build -f deploy/Dockerfile -t auv-npc .
+#   docker run --net=host -v $PWD/deploy/serve.toml:/etc/auv-npc/serve.toml auv-npc
+FROM python:3.11-slim
+WORKDIR /opt/auv-npc
+COPY pyproject.toml README.md LICENSE ./
+COPY protocol ./protocol
+COPY service ./service
+COPY sitl ./sitl
+RUN pip install --no-cache-dir .
+USER nobody
+ENTRYPOINT ["auv-npc"]
+CMD ["serve", "--config", "/etc/auv-npc/serve.toml"]
