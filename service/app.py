@@ -98,6 +98,7 @@ class ServiceApp:
         self.trace = Trace()
         self.phase = Phase.WAIT_HEARTBEAT
         self.we_armed = False
+        self._armed_before_us = False
         self.exit_code: int | None = None
         self.states_received = 0
         self.commands_sent = 0
@@ -275,6 +276,7 @@ class ServiceApp:
             return
         self.events.emit("info", "sysid_ok", f"{name} = {gcs} matches our system id")
         if self.cfg.arm:
+            self._armed_before_us = self.vehicle.armed
             self.phase, self._tries, self._next_try = Phase.ARMING, 0, 0.0
             self.events.emit("info", "arming", "setting MANUAL mode and arming (--arm)")
         else:
@@ -287,8 +289,10 @@ class ServiceApp:
 
     def _start_running(self) -> None:
         self.phase = Phase.RUNNING
-        self.we_armed = self.cfg.arm
+        # Disarm on exit only what we armed: not a vehicle the operator had armed already.
+        self.we_armed = self.cfg.arm and not self._armed_before_us
         self._request_streams()
+        self._last_state_wall = time.monotonic()  # no state within the timeout from now on is stale too
         self.events.emit(
             "info", "streams_requested", f"ATTITUDE and LOCAL_POSITION_NED at {self.cfg.rate_hz:g} Hz"
         )
@@ -423,8 +427,8 @@ class ServiceApp:
                     if msg is None:
                         break
                     self._handle(msg, t_in)
-                    if self.exit_code is not None:
-                        break
+                    if self.exit_code is not None or self._stop_reason is not None:
+                        break  # a stop ends the batch too: no state is answered after it
                 self._collect_garbage()
         finally:
             gc.enable()
