@@ -366,7 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/demo", metavar="DIR", help="output folder (default: %(default)s)")
     p.set_defaults(handler=_demo)
 
-    p = sub.add_parser("bench", help="benchmarks that print figures (control, ...)")
+    p = sub.add_parser("bench", help="benchmarks that print figures: control, loop, telemetry")
     bench = p.add_subparsers(dest="bench", required=True, metavar="WHAT")
     b = bench.add_parser(
         "control",

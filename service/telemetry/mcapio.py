@@ -43,6 +43,8 @@ def read(path: Path) -> Contents:
     from mcap.records import Footer
 
     out = Contents()
+    if not path.is_file():
+        raise ValueError(f"{path} does not exist or is not a file")
     with path.open("rb") as f:
         reader = StreamReader(f, validate_crcs=True)
         try:
