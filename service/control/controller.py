@@ -96,7 +96,7 @@ class Controller:
 
         horizon = c.delay + state_age
         t_now = t + state_age  # the command computed now is sent now and acts at t_now + d
-        xi_p = self._predict(t, xi, horizon, model)
+        xi_p = self._predict(t, xi, horizon)
         t_ref = t_now + c.delay if c.reference_timing == "preview" else t_now
         ref = self.path.sample(t_ref)
         law = control_law(xi_p, ref, model, c.lambda1, c.k_r, c.inertia)
@@ -169,7 +169,7 @@ class Controller:
             xi_p = rk4_step(model, xi_p, self._sent_prev, h)
         self._xi_p_paper = xi_p
 
-    def _predict(self, t: float, xi: Xi, horizon: float, model: Acceleration) -> Xi:
+    def _predict(self, t: float, xi: Xi, horizon: float) -> Xi:
         kind = self.config.predictor
         if kind == "none":
             return xi
@@ -177,10 +177,12 @@ class Controller:
             assert self._xi_p_paper is not None
             return self._xi_p_paper
         # anchored / oracle: from the measured state through the commands already sent (Smith-type).
-        accel = self._oracle if kind == "oracle" else model
-        assert accel is not None
         commands, durations = self._history.segments(t, t + horizon, self.config.ts)
-        return rollout(accel, xi, commands, durations)
+        if kind == "oracle":
+            assert self._oracle is not None
+            return rollout(self._oracle, xi, commands, durations)
+        assert self._identifier is not None
+        return self._identifier.rollout(xi, commands, durations)
 
 
 def _lerp(a: Xi, b: Xi, f: float) -> Xi:

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from service.control.config import ControllerConfig
+from service.control.kernel import nn_rollout
 from service.control.model import Acceleration, Xi, nn_drift_and_input, rk4_staged, with_terms
 
 Weights = list[list[float]]  # W, 6 rows (features) x 3 columns (axes)
@@ -67,6 +68,12 @@ class Identifier:
         `series_parallel`: W^T Phi(xi) + tau (the NN learns f).
         """
         return with_terms(self._nn, self._linear if self._config.identifier == "paper" else None, None)
+
+    def rollout(self, xi: Xi, commands: Sequence[Sequence[float]], durations: Sequence[float]) -> Xi:
+        """The model integrated from xi through held commands: `rollout(self.model(), ...)`, compiled."""
+        c = self._config
+        linear = self._linear if c.identifier == "paper" else None
+        return nn_rollout(self._weights, c.sigmoid_gain, c.inertia, linear, xi, commands, durations)
 
     def error(self, y: Sequence[float]) -> tuple[float, float, float]:
         """y_tilde = y - y_hat, with y = xi1 = eta (the proof's signal in eq. (14))."""
