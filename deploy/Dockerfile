@@ -8,6 +8,8 @@ COPY protocol ./protocol
 COPY service ./service
 COPY sitl ./sitl
 RUN pip install --no-cache-dir .
+# numba caches the compiled predictor here (site-packages is read-only for the user below)
+ENV NUMBA_CACHE_DIR=/tmp/numba-cache
 USER nobody
 ENTRYPOINT ["auv-npc"]
 CMD ["serve", "--config", "/etc/auv-npc/serve.toml"]

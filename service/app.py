@@ -26,6 +26,7 @@ from protocol.mavlink import MODE_MANUAL, connect, mav, param_id, param_name
 from protocol.state import StateAssembler, VehicleState
 from service.config import ServiceConfig
 from service.control import preset
+from service.control.kernel import warm_up
 from service.events import EventLog
 from service.guidance import Decision, Guidance
 from service.intake import StateIntake, Verdict
@@ -401,6 +402,7 @@ class ServiceApp:
         cfg = self.cfg
         signal.signal(signal.SIGINT, lambda *_: self.stop(reason="SIGINT"))
         signal.signal(signal.SIGTERM, lambda *_: self.stop(reason="SIGTERM"))
+        warm_up()  # the compiled predictor's first call is slow: take it before there is a vehicle to answer
         self.conn = connect(cfg.mavlink, source_system=cfg.sysid, source_component=cfg.compid)
         # Garbage collection pauses land on whatever state is being answered: collect between states instead.
         gc.collect()

@@ -145,3 +145,8 @@ def nn_rollout(
         np.asarray(durations, dtype=np.float64),
     )
     return (float(out[0]), float(out[1]), float(out[2]), float(out[3]), float(out[4]), float(out[5]))
+
+
+def warm_up() -> None:
+    """Load (or compile) the kernel now: its first call costs ~0.1-2 s, which must not land on a command."""
+    nn_rollout([[0.0] * 3] * 6, 0.5, (1.0, 1.0, 1.0), None, (0.0,) * 6, [(0.0, 0.0, 0.0)], [0.05])
