@@ -62,6 +62,7 @@ class Proc:
 
 
 def start(args: list[str], log: Path) -> Proc:
+    log.parent.mkdir(parents=True, exist_ok=True)
     handle = log.open("wb")
     popen = subprocess.Popen([*CLI, *args], stdout=handle, stderr=subprocess.STDOUT)
     return Proc(popen, log)

@@ -24,6 +24,8 @@ from service.telemetry.zconfig import zenoh_config
 FLUSH_EVERY_S = 1.0
 STATUS_EVERY_S = 5.0
 CHUNK_SIZE = 1 << 20  # chunks close on the timer long before they get this big
+RECEIVE_QUEUE = 1 << 18  # samples Zenoh holds for us: ~20 s of a vehicle at lockstep speed
+DRAIN_BATCH = 1024
 
 
 @dataclass
@@ -35,7 +37,7 @@ class RecorderStats:
 
 
 class McapRecorder:
-    """Zenoh samples -> MCAP. The Zenoh callback only queues; the recording thread writes and flushes."""
+    """Zenoh samples -> MCAP: samples are queued as they are taken, then written and flushed in batches."""
 
     def __init__(self, path: Path, metadata: dict[str, str]) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -56,6 +58,10 @@ class McapRecorder:
     def _now_ns(self) -> int:
         """Wall-clock nanoseconds that never go backwards (the monotonic clock anchored at start)."""
         return self._wall0 + time.monotonic_ns() - self._mono0
+
+    @property
+    def pending(self) -> int:
+        return len(self._queue)
 
     def on_sample(self, sample: Any) -> None:
         self._queue.append((self._now_ns(), str(sample.key_expr), sample.payload.to_bytes()))
@@ -131,14 +137,22 @@ def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: fl
     }
     recorder = McapRecorder(out, metadata)
     session = zenoh.open(zenoh_config(settings))
-    subscriber = session.declare_subscriber(key_expr, recorder.on_sample)
+    # Samples wait in Zenoh's own channel, not in a Python callback: receiving needs no GIL then, so a
+    # recorder short of CPU (or busy compressing a chunk) does not make the publishers' queues overflow.
+    subscriber = session.declare_subscriber(key_expr, zenoh.handlers.FifoChannel(RECEIVE_QUEUE))
     print(f"recording {key_expr} to {out} (Ctrl-C to stop)", file=sys.stderr, flush=True)
     start = time.monotonic()
     next_status = start + STATUS_EVERY_S
     try:
         while not stop["now"] and (duration is None or time.monotonic() - start < duration):
-            time.sleep(0.02)
-            recorder.drain()
+            sample = subscriber.try_recv()
+            if sample is None:
+                recorder.drain()  # nothing waiting: write what was taken, flush on the timer
+                time.sleep(0.005)
+                continue
+            recorder.on_sample(sample)
+            if recorder.pending >= DRAIN_BATCH:
+                recorder.drain()
             if time.monotonic() >= next_status:
                 next_status += STATUS_EVERY_S
                 s = recorder.stats
@@ -147,6 +161,8 @@ def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: fl
                     file=sys.stderr,
                     flush=True,
                 )
+        while (sample := subscriber.try_recv()) is not None:  # what arrived before the stop is kept
+            recorder.on_sample(sample)
     finally:
         subscriber.undeclare()
         session.close()
