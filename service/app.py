@@ -114,6 +114,7 @@ class ServiceApp:
         self._next_heartbeat = 0.0
         self._next_timesync = 0.0
         self._next_stale_neutral = 0.0
+        self._next_stream_request = 0.0
         self._start_wall = time.monotonic()
 
     # ---- outgoing --------------------------------------------------------------------------------
@@ -209,6 +210,10 @@ class ServiceApp:
         if now >= self._next_stale_neutral:
             self._send_manual_control(NEUTRAL)  # keeps the vehicle's pilot-input failsafe quiet, at rest
             self._next_stale_neutral = now + self.cfg.control_period
+        if self.intake.last_time is None and now >= self._next_stream_request:
+            # not one state yet: the stream requests may have been lost on the link; ask again
+            self._request_streams()
+            self._next_stream_request = now + RETRY_S
 
     # ---- incoming --------------------------------------------------------------------------------
     def _handle(self, msg: Any, t_in: int) -> None:
@@ -294,6 +299,7 @@ class ServiceApp:
         self.we_armed = self.cfg.arm and not self._armed_before_us
         self._request_streams()
         self._last_state_wall = time.monotonic()  # no state within the timeout from now on is stale too
+        self._next_stream_request = self._last_state_wall + RETRY_S
         self.events.emit(
             "info", "streams_requested", f"ATTITUDE and LOCAL_POSITION_NED at {self.cfg.rate_hz:g} Hz"
         )

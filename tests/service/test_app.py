@@ -50,3 +50,41 @@ def test_messages_from_other_systems_are_ignored() -> None:
     hb._header.srcSystem = 42
     app._handle(hb, 0)
     assert not app.vehicle.seen
+
+
+class _Sent:
+    """Records what the service sends (a unit test of the shell's timing; the integration tests use UDP)."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, tuple]] = []
+
+    def __getattr__(self, name: str):
+        return lambda *args: self.calls.append((name, args))
+
+
+class _Conn:
+    def __init__(self) -> None:
+        self.mav = _Sent()
+
+
+def test_no_state_after_the_stream_request_gives_neutral_and_a_new_request() -> None:
+    app, log = _app()
+    app.conn = _Conn()  # type: ignore[assignment]
+    app._start_running()
+    start = app._last_state_wall
+    assert start is not None
+    sent = app.conn.mav.calls  # type: ignore[attr-defined]
+
+    def requests() -> list[tuple[str, tuple]]:
+        interval = mav.MAV_CMD_SET_MESSAGE_INTERVAL
+        return [c for c in sent if c[0] == "command_long_send" and c[1][2] == interval]
+
+    assert len(requests()) == 2  # ATTITUDE and LOCAL_POSITION_NED
+    app._check_stale(start + 0.3)
+    assert not [c for c in sent if c[0] == "manual_control_send"]
+    app._check_stale(start + 0.6)
+    neutral = [c for c in sent if c[0] == "manual_control_send"]
+    assert neutral and neutral[-1][1][1:5] == (0, 0, 500, 0)
+    assert "state_stale" in log.getvalue()
+    app._check_stale(start + 1.1)
+    assert len(requests()) == 4  # asked again: the first requests may have been lost
