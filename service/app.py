@@ -357,9 +357,7 @@ class ServiceApp:
             out = decision.output
             self.link.step_us.append((t1 - t0) / 1000.0)
             self.link.latency_us.append((t2 - t_in) / 1000.0)
-            self.trace.append(
-                out.t, intake.eta, decision.wrench, out.xi_p, out.weight_norm, (t1 - t0) / 1000.0
-            )
+            self.trace.append(out.t, intake.eta, decision.wrench, (t1 - t0) / 1000.0)
         if self.telemetry is not None:
             self.telemetry.publish_step(state, intake.eta, decision, self.link_summary())
         if (
@@ -376,8 +374,7 @@ class ServiceApp:
 
     @property
     def error_lag(self) -> float:
-        """How the tracking error is scored: against eta_d(t - d) for t_ref = t, eta_d(t) for preview."""
-        return self.controller_config.delay if self.controller_config.reference_timing == "t" else 0.0
+        return self.controller_config.error_lag
 
     def link_summary(self) -> dict[str, object]:
         return {
@@ -486,12 +483,11 @@ class ServiceApp:
         self.conn.close()
 
     def metrics(self) -> dict[str, object]:
-        from service.report.metrics import summarise
+        from service.report.metrics import metrics_window, summarise
 
         trace = self.trace
         end = trace.t[-1] if trace.t else 0.0
-        start = self.scenario.metrics_from
-        window = (start if end > start else end / 2.0, end)
+        window = metrics_window(self.scenario.metrics_from, end)
         lag = self.error_lag
         out: dict[str, object] = {
             "preset": self.cfg.preset,

@@ -4,8 +4,6 @@ on versus off, as a ratio in one run."""
 from __future__ import annotations
 
 import argparse
-import signal
-import socket
 import statistics
 import time
 from pathlib import Path
@@ -14,28 +12,11 @@ from mcap.reader import make_reader
 
 from protocol.telemetry import StateRecord, encode
 from sitl.bench_report import measure_table, write_report
-from sitl.launch import Proc, fly, start
+from sitl.launch import fly, free_tcp_port, start_recorder, stop_recorder
 
 TARGET_MSG_S = 20_000
 TARGET_P99_RATIO = 1.10
 LOOP_REPEATS = 2
-
-
-def _free_tcp_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _start_recorder(out: Path, endpoint: str) -> Proc:
-    rec = start(["record", "--out", str(out), "--zenoh-listen", endpoint], out.with_suffix(".log"))
-    rec.wait_for("recording", 30)
-    return rec
-
-
-def _stop(rec: Proc) -> None:
-    rec.signal(signal.SIGINT)
-    rec.wait(120)
 
 
 def recorder_throughput(out: Path, messages: int) -> dict[str, float]:
@@ -45,9 +26,9 @@ def recorder_throughput(out: Path, messages: int) -> dict[str, float]:
     from service.config import ZenohSettings
     from service.telemetry.zconfig import zenoh_config
 
-    endpoint = f"tcp/127.0.0.1:{_free_tcp_port()}"
+    endpoint = f"tcp/127.0.0.1:{free_tcp_port()}"
     mcap = out / "throughput.mcap"
-    rec = _start_recorder(mcap, endpoint)
+    rec = start_recorder(mcap, "--zenoh-listen", endpoint)
     session = zenoh.open(zenoh_config(ZenohSettings(connect=(endpoint,))))
     try:
         pub = session.declare_publisher(
@@ -66,10 +47,10 @@ def recorder_throughput(out: Path, messages: int) -> dict[str, float]:
         for payload in payloads:
             pub.put(payload)
         publish_s = time.perf_counter() - t0
-        time.sleep(2.0)
+        time.sleep(2.0)  # what is in flight arrives
     finally:
         session.close()
-        _stop(rec)
+        stop_recorder(rec, grace=0.0)
     with mcap.open("rb") as f:
         reader = make_reader(f)
         times = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
@@ -103,15 +84,14 @@ def loop_latency(out: Path, clock: str) -> dict[str, object]:
             if mode == "off":
                 metrics, _ = fly(run_dir, sitl_args, ["--arm", "--duration", mission, "--no-telemetry"])
             else:
-                endpoint = f"tcp/127.0.0.1:{_free_tcp_port()}"
-                rec = _start_recorder(run_dir / "run.mcap", endpoint)
+                endpoint = f"tcp/127.0.0.1:{free_tcp_port()}"
+                rec = start_recorder(run_dir / "run.mcap", "--zenoh-listen", endpoint)
                 try:
                     metrics, _ = fly(
                         run_dir, sitl_args, ["--arm", "--duration", mission, "--zenoh-connect", endpoint]
                     )
-                    time.sleep(1.5)
                 finally:
-                    _stop(rec)
+                    stop_recorder(rec)
                 drops.append(int(metrics["telemetry_dropped"]))  # type: ignore[arg-type]
             runs[mode].append(float(metrics["latency_us_p99"]))  # type: ignore[arg-type]
     off, on = statistics.mean(runs["off"]), statistics.mean(runs["on"])

@@ -5,21 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import signal
 import sys
-import time
 from pathlib import Path
 
 from service.control import preset
 from service.scenarios import scenario
 from service.telemetry.plot import plot_recording
 from sitl.dynamics import Environment, InfanteParams
-from sitl.launch import fly, start
+from sitl.launch import fly, start_recorder, stop_recorder
 from sitl.link import LinkConfig
 from sitl.offline import SimResult, simulate, write_outputs
 from sitl.server import SitlConfig, SitlServer
-
-RECORDER_GRACE_S = 1.5
 
 
 def _progress(label: str) -> object:
@@ -92,16 +88,13 @@ def run_demo(args: argparse.Namespace) -> int:
         f"              Zenoh, all on loopback: Example 5 (20 m circle, {duration} s), default preset "
         f"-> {out}/"
     )
-    recorder = start(["record", "--out", str(mcap)], out / "record.log")
+    recorder = start_recorder(mcap)
     try:
-        recorder.wait_for("recording", 30)
         metrics, report = fly(
             out, ["--clock", "lockstep", "--duration", duration], ["--arm", "--duration", duration]
         )
-        time.sleep(RECORDER_GRACE_S)  # the last samples are still on their way
     finally:
-        recorder.signal(signal.SIGINT)
-        recorder.wait(30)
+        stop_recorder(recorder)
     print(summary_line(metrics))
     print(
         f"lockstep: {report['sim_time_s']:.0f} s simulated in {report['stepping_wall_time_s']:.2f} s "

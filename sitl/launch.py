@@ -13,10 +13,17 @@ from pathlib import Path
 
 CLI = [sys.executable, "-m", "service.cli"]
 SITL_GRACE_S = 5.0
+RECORDER_GRACE_S = 1.5  # the last telemetry samples are still on their way
 
 
 def free_udp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def free_tcp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
 
@@ -99,3 +106,17 @@ def fly(
         sitl.stop()
         service.stop()
     return read_json(out / "metrics.json"), read_json(out / "sitl.json")
+
+
+def start_recorder(mcap: Path, *zenoh: str) -> Proc:
+    """`auv-npc record` into mcap (log beside it), returned once its Zenoh session is up."""
+    rec = start(["record", "--out", str(mcap), *zenoh], mcap.with_suffix(".log"))
+    rec.wait_for("recording", 30)
+    return rec
+
+
+def stop_recorder(rec: Proc, grace: float = RECORDER_GRACE_S) -> int:
+    """Let the last samples arrive, then SIGINT (the recorder finishes the file): its exit code."""
+    time.sleep(grace)
+    rec.signal(signal.SIGINT)
+    return rec.wait(120)

@@ -15,7 +15,7 @@ import numpy as np
 from service.control import Controller, ControllerConfig, ControllerDiverged
 from service.control.geometry import unwrap_heading, wrap_angle
 from service.report.figures import paper_figures
-from service.report.metrics import Trace, is_diverged, summarise
+from service.report.metrics import Trace, is_diverged, metrics_window, summarise
 from service.scenarios import Scenario
 from sitl.dynamics import EarthFrameModel, Environment, InfanteParams, ground_velocity, initial_state, rk4
 
@@ -33,21 +33,15 @@ class SimResult:
     divergence_reason: str | None
     wall_time_s: float
 
-    @property
-    def error_lag(self) -> float:
-        return self.config.delay if self.config.reference_timing == "t" else 0.0
-
     def metrics(self) -> dict[str, object]:
-        start = self.scenario.metrics_from
-        # The scenario's window runs from metrics_from to the end; a run that ends before it: its second half.
-        window = (start if self.duration > start else self.duration / 2.0, self.duration)
+        window = metrics_window(self.scenario.metrics_from, self.duration)
         out: dict[str, object] = {
             "preset": self.label,
             "scenario": self.scenario.name,
             "delay_s": self.config.delay,
             "duration_s": self.duration,
         }
-        out.update(summarise(self.trace, self.scenario.path, self.error_lag, window, self.diverged_at))
+        out.update(summarise(self.trace, self.scenario.path, self.config.error_lag, window, self.diverged_at))
         out["divergence_reason"] = self.divergence_reason
         out["wall_time_s"] = self.wall_time_s
         out["config"] = {k: v for k, v in vars(self.config).items()}
@@ -98,7 +92,7 @@ def simulate(
             diverged_at, reason = t, f"controller: {exc}"
             break
         step_us = (time.perf_counter_ns() - t0) / 1000.0
-        trace.append(t, eta, out.wrench, out.xi_p, out.weight_norm, step_us)
+        trace.append(t, eta, out.wrench, step_us)
         if k == steps:
             break
         delay_line.append(out.wrench)
@@ -140,7 +134,7 @@ def write_outputs(result: SimResult, out_dir: FsPath) -> dict[str, object]:
             np.asarray(trace.eta),
             np.asarray(trace.wrench),
             result.scenario.path,
-            result.error_lag,
+            result.config.error_lag,
             result.config.saturation,
             title,
         )

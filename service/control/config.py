@@ -74,6 +74,11 @@ class ControllerConfig:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
 
     @property
+    def error_lag(self) -> float:
+        """Scoring lag (CONTROLLER.md): error against eta_d(t - d) for t_ref = t, eta_d(t) for preview."""
+        return self.delay if self.reference_timing == "t" else 0.0
+
+    @property
     def delay_steps(self) -> int:
         return round(self.delay / self.ts)
 

@@ -21,8 +21,6 @@ class Trace:
     t: list[float] = field(default_factory=list)
     eta: list[tuple[float, float, float]] = field(default_factory=list)
     wrench: list[tuple[float, float, float]] = field(default_factory=list)
-    xi_p: list[tuple[float, ...]] = field(default_factory=list)
-    weight_norm: list[float] = field(default_factory=list)
     step_time_us: list[float] = field(default_factory=list)
 
     def append(
@@ -30,15 +28,11 @@ class Trace:
         t: float,
         eta: tuple[float, float, float],
         wrench: tuple[float, float, float],
-        xi_p: tuple[float, ...],
-        weight_norm: float,
         step_time_us: float,
     ) -> None:
         self.t.append(t)
         self.eta.append(eta)
         self.wrench.append(wrench)
-        self.xi_p.append(xi_p)
-        self.weight_norm.append(weight_norm)
         self.step_time_us.append(step_time_us)
 
     def __len__(self) -> int:
@@ -73,6 +67,11 @@ def settle_time(t: np.ndarray, position_error: np.ndarray, band: float = SETTLE_
         return float(t[0]) if len(t) else None
     last = outside[-1]
     return float(t[last + 1]) if last + 1 < len(t) else None
+
+
+def metrics_window(metrics_from: float, end: float) -> tuple[float, float]:
+    """The scenario's window runs from metrics_from to the end; a run that ends before it: its second half."""
+    return (metrics_from if end > metrics_from else end / 2.0, end)
 
 
 def _percentile(values: list[float], q: float) -> float | None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import itertools
 import json
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
@@ -14,32 +13,22 @@ import pytest
 from mcap.reader import make_reader
 
 from protocol.telemetry import FOXGLOVE_TOPICS, RECORDS, schema_for_topic
-from sitl.launch import CLI, Proc, fly, start, start_pair
+from sitl.launch import CLI, Proc, fly, free_tcp_port, start_pair, start_recorder, stop_recorder
 
 pytestmark = pytest.mark.integration
 
 
-def _free_tcp_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def _recorder(tmp: Path, *zenoh: str) -> tuple[Proc, Path]:
     out = tmp / "run.mcap"
-    rec = start(["record", "--out", str(out), *zenoh], tmp / "record.log")
-    rec.wait_for("recording", 30)
-    return rec, out
+    return start_recorder(out, *zenoh), out
 
 
 def _stop_recorder(rec: Proc) -> None:
-    time.sleep(1.5)  # the last samples are on their way
-    rec.signal(signal.SIGINT)
-    assert rec.wait(30) == 0, rec.text()
+    assert stop_recorder(rec) == 0, rec.text()
 
 
 def test_every_topic_is_recorded_with_its_schema_and_one_message_per_step(tmp_path: Path) -> None:
-    port = _free_tcp_port()
+    port = free_tcp_port()
     rec, mcap = _recorder(tmp_path, "--zenoh-listen", f"tcp/127.0.0.1:{port}")
     try:
         metrics, _ = fly(
@@ -78,7 +67,7 @@ def test_every_topic_is_recorded_with_its_schema_and_one_message_per_step(tmp_pa
 
 
 def test_a_sigkilled_recorder_is_recovered_with_all_but_the_last_second(tmp_path: Path) -> None:
-    port = _free_tcp_port()
+    port = free_tcp_port()
     rec, mcap = _recorder(tmp_path, "--zenoh-listen", f"tcp/127.0.0.1:{port}")
     sitl, service = start_pair(
         tmp_path, ["--speedup", "2"], ["--arm", "--zenoh-connect", f"tcp/127.0.0.1:{port}"]
@@ -112,7 +101,7 @@ def test_a_sigkilled_recorder_is_recovered_with_all_but_the_last_second(tmp_path
 
 
 def test_the_loop_keeps_rate_and_tracking_with_no_zenoh_peer(tmp_path: Path) -> None:
-    dead = f"tcp/127.0.0.1:{_free_tcp_port()}"  # nobody listens there
+    dead = f"tcp/127.0.0.1:{free_tcp_port()}"  # nobody listens there
     (tmp_path / "peer").mkdir()
     (tmp_path / "client").mkdir()
     peer, peer_sitl = fly(
@@ -150,7 +139,7 @@ def test_serve_record_and_monitor_find_each_other_with_no_zenoh_flags(tmp_path: 
 
 
 def test_plot_from_a_recording_alone(tmp_path: Path) -> None:
-    port = _free_tcp_port()
+    port = free_tcp_port()
     rec, mcap = _recorder(tmp_path, "--zenoh-listen", f"tcp/127.0.0.1:{port}")
     try:
         fly(
