@@ -12,6 +12,7 @@ from service.config import ZenohSettings
 # others connect to it, and gossip then links them all, so any one of them may come and go.
 LOOPBACK_HUB = "tcp/127.0.0.1:7447"
 MODES = ("peer", "client", "router")
+TX_QUEUE_BATCHES = 16
 
 
 def zenoh_config(settings: ZenohSettings) -> Any:
@@ -29,6 +30,9 @@ def zenoh_config(settings: ZenohSettings) -> Any:
     c.insert_json5("scouting/multicast/enabled", json.dumps(settings.multicast_scouting))
     c.insert_json5("listen/endpoints", json.dumps(listen))
     c.insert_json5("connect/endpoints", json.dumps(connect))
+    # Zenoh keeps 2 batches per priority by default: when our TX thread is short of CPU (lockstep keeps both
+    # cores busy) a burst overflows them and DROP discards. A deeper queue absorbs it; put never blocks.
+    c.insert_json5("transport/link/tx/queue/size/data", str(TX_QUEUE_BATCHES))
     if settings.mode != "client":
         # a taken hub port or an absent peer is normal here, not a reason to fail
         c.insert_json5("listen/exit_on_failure", "false")
