@@ -49,6 +49,7 @@ from auv_npc.service.supervisor import Supervisor
 from auv_npc.service.timesync import TimesyncEstimator
 from auv_npc.service.vehicle_commands import CommandSender
 from auv_npc.service.vehicle_link import VehicleLink
+from auv_npc.service.warmup import Cue, Rehearsal
 
 MAX_WAIT_S = 0.1
 GC_YOUNG_THRESHOLD = 700  # CPython's own default threshold for generation 0
@@ -86,6 +87,7 @@ class ServiceLoop:
         telemetry: Telemetry | None = None,
         compensate_age: bool = False,
         clock: Callable[[], float] = time.monotonic,
+        warm_up: bool = True,
     ) -> None:
         self.link, self.sup, self.pilot, self.intake, self.events = link, supervisor, pilot, intake, events
         self.telemetry = telemetry
@@ -96,6 +98,7 @@ class ServiceLoop:
         self.sender = CommandSender(link.vehicle, link.us)
         self.stats = LoopStats()
         self.mission = MissionLink(pilot, link)
+        self.rehearsal = Rehearsal(pilot) if warm_up else None
         self._stop_reason: str | None = None
 
     # ---- doing what the supervisor says --------------------------------------------------------------------
@@ -174,6 +177,8 @@ class ServiceLoop:
             learnt = self.pilot.after_send()
             if learnt is not None:
                 self.execute([learnt], now)
+            if self.rehearsal is not None:
+                self.rehearsal.flown(now, Cue(mission_time, intake, state.z, state.w))
         self.execute([a for a in actions if not isinstance(a, RestartController | Engage)], now)
         if flight.event is not None:
             self.execute([flight.event], now)
@@ -234,10 +239,15 @@ class ServiceLoop:
                         self.events.emit("warn", "mission_origin", planned.note)
                     self.execute(self.sup.on_mission(now, planned.problem), now)
                 self._commands_due(now)
-                wait = min(self.sup.next_deadline(), self.sender.next_deadline()) - now
-                ready, _, _ = select.select([self.link], [], [], min(max(wait, 0.0), MAX_WAIT_S))
+                wake = min(self.sup.next_deadline(), self.sender.next_deadline())
+                rehearse_at = self.rehearsal.due_at() if self.rehearsal is not None else None
+                if rehearse_at is not None:
+                    wake = min(wake, rehearse_at)
+                ready, _, _ = select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))
                 if ready:
                     self._receive()
+                elif rehearse_at is not None and self.clock() >= rehearse_at:
+                    self.rehearsal.rehearse()  # type: ignore[union-attr]
                 self._collect_garbage()
         finally:
             gc.enable()

@@ -9,6 +9,7 @@ state or has diverged.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -70,7 +71,7 @@ class Pilot:
         self.full_scale = full_scale if full_scale is not None else profile.full_scale
         self.heave_scale = profile.manual_control.z
         self._oracle = oracle
-        self.depth = DepthHold(profile.heave_model(), profile.thrusters.z, config.delay, config.ts)
+        self.depth = self._depth_hold()
         self.reference: MissionReference | None = None
         self.controller: Controller | None = None
         self._origin: GeoOrigin | None = None
@@ -89,8 +90,25 @@ class Pilot:
 
     def _build(self, start: tuple[float, float] | None) -> None:
         self.reference = self.mission.reference(self.profile, start, self._origin, self._items)
+        self.controller = self._controller(self.reference)
+
+    def _controller(self, reference: MissionReference) -> Controller:
         actuator = partial(as_sent, full_scale=self.full_scale)
-        self.controller = Controller(self.config, self.reference, oracle=self._oracle, actuator=actuator)
+        return Controller(self.config, reference, oracle=self._oracle, actuator=actuator)
+
+    def _depth_hold(self) -> DepthHold:
+        return DepthHold(
+            self.profile.heave_model(), self.profile.thrusters.z, self.config.delay, self.config.ts
+        )
+
+    def replica(self) -> Pilot:
+        """A pilot on the same configuration, vehicle and path, with a controller and depth hold of its own:
+        what `service/warmup.py` rehearses on. Nothing it does reaches this one."""
+        twin = copy.copy(self)
+        twin.depth = self._depth_hold()
+        if self.reference is not None:
+            twin.controller = self._controller(self.reference)
+        return twin
 
     def engage(self, intake: Intake, depth: float) -> None:
         """Guidance engages: the first time, the mission is laid out from the vehicle's position."""

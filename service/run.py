@@ -68,7 +68,10 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
         gap_s=config.stale_timeout,
     )
     pilot = Pilot(controller_config, spec, profile, config.vehicle_sysid, config.full_scale)
-    return ServiceLoop(link, supervisor, pilot, StateIntake(limits), events, None, config.compensate_age)
+    intake = StateIntake(limits)
+    return ServiceLoop(
+        link, supervisor, pilot, intake, events, None, config.compensate_age, warm_up=config.warm_up
+    )
 
 
 def serve(config: ServiceConfig, events: EventLog) -> int:
@@ -195,6 +198,8 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "telemetry_published": getattr(telemetry, "published", None),
             "telemetry_dropped": getattr(telemetry, "dropped", None),
             "telemetry_unheard": getattr(telemetry, "unheard", None),
+            "rehearsals": getattr(loop.rehearsal, "rehearsals", 0),
+            "rehearsal_failures": getattr(loop.rehearsal, "failures", 0),
             "stop_reason": loop.sup.stop_reason,
         }
     )

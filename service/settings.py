@@ -90,6 +90,12 @@ class ServiceConfig:
         metavar=("X", "Y", "N"),
     )
     compensate_age: bool = setting(False, "add the TIMESYNC-measured state age to the predictor's horizon")
+    warm_up: bool = setting(
+        True,
+        "do not rehearse the last state on a replica just before the next is due (realtime only; "
+        "docs/architecture.md, 'Keeping the loop warm')",
+        option="--no-warm-up",
+    )
     heartbeat_timeout: float = setting(
         30.0,
         "give up when no autopilot HEARTBEAT has come for this long at start, s",

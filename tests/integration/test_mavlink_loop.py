@@ -139,6 +139,19 @@ def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
     assert rt["rms_position_m"] <= 2.0 * lock_metrics["rms_position_m"] + 0.01
 
 
+def test_realtime_rehearses_between_states_and_never_fails(tmp_path: Path) -> None:
+    """50 Hz in real time: the 20 ms between states are long enough to rehearse in (service/warmup.py)."""
+    metrics, _ = fly(
+        tmp_path,
+        ["--clock", "realtime"],
+        ["--arm", "--rate", "50", "--duration", "6", "--no-telemetry"],
+        timeout=120,
+    )
+    assert metrics["diverged"] is False and metrics["states_received"] >= 290
+    assert metrics["rehearsal_failures"] == 0
+    assert metrics["rehearsals"] > metrics["states_received"] / 2
+
+
 @pytest.mark.skipif(
     shutil.which("mavproxy.py", path=str(Path(sys.executable).parent)) is None
     and shutil.which("mavproxy.py") is None,

@@ -1,0 +1,106 @@
+"""Keeping the state -> command path warm between states, in realtime.
+
+Between two states the service sleeps, and what it runs first after the sleep runs three to four times
+slower than when warm: the interpreter's and the kernels' code and data have left the caches. Measured on
+this project's 2-core VM (default preset, 50 Hz, d = 2 s, in one process): the controller's `command` takes
+68 us at the median back to back and 220 us after a 20 ms sleep; with a rehearsal 1 ms before each state it
+takes 93 us. So shortly before the next state is due, a replica of the pilot (same configuration, vehicle
+and path, a controller and depth hold of its own, its answers thrown away) flies the last state again: the
+same code on the same sizes of data, off the critical path. The real pilot's arithmetic is untouched.
+
+The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
+come back to back (lockstep, far faster than real time) nothing is rehearsed.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections import deque
+from dataclasses import dataclass
+
+from auv_npc.service.intake import Intake
+from auv_npc.service.pilot import Pilot
+
+
+@dataclass(frozen=True)
+class WarmupTiming:
+    lead_s: float = 0.001  # rehearse this long before the state is due (0.5 ms: often too late)
+    min_period_s: float = 0.005  # below this the caches do not go cold, and there is no room
+    window: int = 8  # intervals the period is the median of
+
+
+class ArrivalClock:
+    """When the next state is due, from when the last ones came; once per interval."""
+
+    def __init__(self, timing: WarmupTiming = WarmupTiming()) -> None:
+        self.timing = timing
+        self._intervals: deque[float] = deque(maxlen=timing.window)
+        self._last: float | None = None
+        self._rehearsed = True  # nothing to rehearse before the first state
+
+    def arrived(self, now: float) -> None:
+        if self._last is not None:
+            self._intervals.append(now - self._last)
+        self._last = now
+        self._rehearsed = False
+
+    def due_at(self) -> float | None:
+        """The monotonic time to rehearse at, or None: done for this interval, or no steady period yet."""
+        if self._rehearsed or self._last is None or len(self._intervals) < self.timing.window:
+            return None
+        period = statistics.median(self._intervals)
+        if period < self.timing.min_period_s:
+            return None
+        return self._last + period - self.timing.lead_s
+
+    def rehearsed(self) -> None:
+        self._rehearsed = True
+
+
+@dataclass(frozen=True, slots=True)
+class Cue:
+    """What the last real state was flown on: the replica flies it again."""
+
+    mission_time: float
+    intake: Intake
+    depth: float
+    heave_rate: float
+
+
+class Rehearsal:
+    """A replica of the pilot that flies the last state again. It can fail in any way without effect: it
+    sends nothing, and a replica that fails is replaced by a fresh one at the next rehearsal."""
+
+    def __init__(self, pilot: Pilot, timing: WarmupTiming = WarmupTiming()) -> None:
+        self.pilot = pilot
+        self.clock = ArrivalClock(timing)
+        self._replica: Pilot | None = None
+        self._cue: Cue | None = None
+        self.rehearsals = 0
+        self.failures = 0
+
+    def flown(self, now: float, cue: Cue) -> None:
+        """A real state was answered at monotonic `now`."""
+        self.clock.arrived(now)
+        self._cue = cue
+
+    def due_at(self) -> float | None:
+        return self.clock.due_at() if self._cue is not None else None
+
+    def rehearse(self) -> None:
+        self.clock.rehearsed()
+        cue = self._cue
+        if cue is None or self.pilot.reference is None:
+            return
+        try:
+            if self._replica is None:
+                self._replica = self.pilot.replica()
+                self._replica.engage(cue.intake, cue.depth)
+            flight = self._replica.fly(cue.mission_time, cue.intake, cue.depth, cue.heave_rate)
+            self._replica.after_send()
+            self.rehearsals += 1
+            if flight.event is not None:  # it refused the state or diverged: a fresh one next time
+                self._replica = None
+        except Exception:  # a rehearsal must never reach the loop; the replica starts afresh
+            self.failures += 1
+            self._replica = None

@@ -1,0 +1,113 @@
+"""The rehearsal that keeps the critical path warm: when it runs, and that nothing of it reaches the pilot."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from auv_npc.protocol.command import DEFAULT_FULL_SCALE
+from auv_npc.protocol.vehicle_profile import load_profile
+from auv_npc.service.control import preset
+from auv_npc.service.intake import Intake, Verdict
+from auv_npc.service.missions import MissionSpec
+from auv_npc.service.pilot import Pilot
+from auv_npc.service.warmup import ArrivalClock, Cue, Rehearsal, WarmupTiming
+
+TIMING = WarmupTiming(lead_s=0.001, min_period_s=0.005, window=4)
+
+
+def _pilot() -> Pilot:
+    return Pilot(
+        preset("default"), MissionSpec("paper-circle"), load_profile("infante"), 1, DEFAULT_FULL_SCALE
+    )
+
+
+def _intake(t: float) -> Intake:
+    return Intake(Verdict.OK, t, (0.2 * t, 20.0 - 0.01 * t, 3.1), (0.2, -0.01, 0.013))
+
+
+def test_no_rehearsal_until_the_period_is_known() -> None:
+    clock = ArrivalClock(TIMING)
+    assert clock.due_at() is None
+    for k in range(TIMING.window):  # window arrivals give window - 1 intervals: not yet
+        clock.arrived(10.0 + 0.02 * k)
+        assert clock.due_at() is None
+    clock.arrived(10.0 + 0.02 * TIMING.window)
+    due = clock.due_at()
+    assert due is not None
+    assert due == pytest.approx(10.0 + 0.02 * TIMING.window + 0.02 - 0.001)
+
+
+def test_once_per_interval() -> None:
+    clock = ArrivalClock(TIMING)
+    for k in range(TIMING.window + 1):
+        clock.arrived(0.05 * k)
+    assert clock.due_at() is not None
+    clock.rehearsed()
+    assert clock.due_at() is None
+    clock.arrived(0.05 * (TIMING.window + 1))
+    assert clock.due_at() is not None
+
+
+def test_back_to_back_states_are_never_rehearsed() -> None:
+    """Lockstep far faster than real time: states 0.4 ms apart leave no idle time to fill."""
+    clock = ArrivalClock(TIMING)
+    for k in range(50):
+        clock.arrived(0.0004 * k)
+        assert clock.due_at() is None
+
+
+def test_the_period_is_the_median_so_one_late_state_does_not_move_it() -> None:
+    clock = ArrivalClock(TIMING)
+    times = [0.0, 0.02, 0.04, 0.06, 0.30, 0.32]  # one 240 ms gap among 20 ms intervals
+    for t in times:
+        clock.arrived(t)
+    assert clock.due_at() == pytest.approx(0.32 + 0.02 - 0.001)
+
+
+def test_a_rehearsal_leaves_the_pilot_exactly_as_it_was() -> None:
+    """Two pilots on the same states, one rehearsed between every state: the same commands to the bit."""
+    plain, rehearsed = _pilot(), _pilot()
+    rehearsal = Rehearsal(rehearsed, TIMING)
+    for pilot in (plain, rehearsed):
+        pilot.engage(_intake(0.0), 5.0)
+    for k in range(200):
+        t = 0.05 * k
+        a = plain.fly(t, _intake(t), 5.0, 0.0)
+        plain.after_send()
+        b = rehearsed.fly(t, _intake(t), 5.0, 0.0)
+        rehearsed.after_send()
+        assert a.wrench == b.wrench and a.heave == b.heave
+        rehearsal.flown(t, Cue(t, _intake(t), 5.0, 0.0))
+        rehearsal.rehearse()
+    assert rehearsal.rehearsals == 200 and rehearsal.failures == 0
+
+
+def test_a_failing_replica_is_replaced_and_nothing_escapes() -> None:
+    pilot = _pilot()
+    pilot.engage(_intake(0.0), 5.0)
+    rehearsal = Rehearsal(pilot, TIMING)
+    rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0))
+    rehearsal.rehearse()
+    first = rehearsal._replica
+    assert first is not None and (rehearsal.rehearsals, rehearsal.failures) == (1, 0)
+    nan_state = Intake(Verdict.OK, 2.0, (math.nan, 0.0, 0.0), (0.0, 0.0, 0.0))
+    rehearsal.flown(0.02, Cue(2.0, nan_state, 5.0, 0.0))
+    rehearsal.rehearse()  # refused (an event, not an exception): a fresh replica next time
+    assert rehearsal._replica is None and (rehearsal.rehearsals, rehearsal.failures) == (2, 0)
+    rehearsal.flown(0.04, Cue(3.0, _intake(3.0), 5.0, math.inf))
+    rehearsal.rehearse()  # the depth hold raises on an infinite heave rate: caught here, not in the loop
+    assert rehearsal._replica is None and (rehearsal.rehearsals, rehearsal.failures) == (2, 1)
+    rehearsal.flown(0.06, Cue(4.0, _intake(4.0), 5.0, 0.0))
+    rehearsal.rehearse()
+    assert rehearsal._replica is not None and rehearsal._replica is not first
+    assert (rehearsal.rehearsals, rehearsal.failures) == (3, 1)
+    assert pilot.controller is not None and pilot.controller is not rehearsal._replica.controller
+
+
+def test_nothing_to_rehearse_before_the_first_state() -> None:
+    rehearsal = Rehearsal(_pilot(), TIMING)
+    assert rehearsal.due_at() is None
+    rehearsal.rehearse()
+    assert rehearsal.rehearsals == 0
