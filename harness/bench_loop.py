@@ -63,6 +63,18 @@ def _service_latency(out: Path, rate: float, seconds: float) -> dict[str, float]
     }  # type: ignore[arg-type]
 
 
+def _interpreted_rss(out: Path) -> float:
+    """The service's peak RSS with its kernels interpreted (NUMBA_DISABLE_JIT=1: no compiler loaded for them;
+    its steps are then milliseconds, so only the memory figure means anything)."""
+    metrics, _ = fly(
+        out,
+        ["--clock", "lockstep", "--duration", "20"],
+        ["--arm", "--duration", "20", "--no-telemetry"],
+        service_env={"NUMBA_DISABLE_JIT": "1"},
+    )
+    return float(metrics["peak_rss_mb"])  # type: ignore[arg-type]
+
+
 def _echo_latency(out: Path, rate: float, seconds: float) -> dict[str, float]:
     out.mkdir(parents=True, exist_ok=True)
     port = free_udp_port()
@@ -99,7 +111,7 @@ def _help_time() -> float:
 
 def run_bench_loop(args: argparse.Namespace) -> int:
     out, repeats, seconds = Path(args.out), args.repeats, args.realtime_seconds
-    steps = 2 * repeats + 2 * 2 * repeats + 1
+    steps = 2 * repeats + 2 * 2 * repeats + 2
     n = 0
 
     def step(what: str) -> None:
@@ -121,8 +133,11 @@ def run_bench_loop(args: argparse.Namespace) -> int:
             step(f"realtime {rate:g} Hz, {seconds:g} s: the bare-echo peer")
             runs["echo"].append(_echo_latency(out / f"rt{rate:g}-echo-{i + 1}", rate, seconds))
         latency[f"{rate:g}"] = runs
+    step("the service with its kernels interpreted, for its RSS")
+    interpreted_rss = _interpreted_rss(out / "interpreted")
     step("auv-npc --help, 5 times")
     result = _summarise(lock, latency, _help_time())
+    result["service_peak_rss_mb_interpreted"] = interpreted_rss
     write_report(out, result, measure_table(_rows(result)))
     return 0
 
@@ -190,5 +205,13 @@ def _rows(r: dict) -> list[tuple[str, str, str]]:
             )
         )
     rows.append(("service peak RSS (realtime runs)", f"{r['service_peak_rss_mb']:.0f} MB", "< 150 MB"))
+    rows.append(
+        (
+            "  the same, kernels interpreted (not flyable)",
+            f"{r['service_peak_rss_mb_interpreted']:.0f} MB (the compiled kernels' share: "
+            f"{r['service_peak_rss_mb'] - r['service_peak_rss_mb_interpreted']:.0f} MB)",
+            "-",
+        )
+    )
     rows.append(("auv-npc --help", f"{r['help_s'] * 1000:.0f} ms (median of 5)", "< 250 ms"))
     return rows

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import socket
 import subprocess
@@ -73,10 +74,12 @@ class Proc:
                 self.popen.kill()
 
 
-def start(args: list[str], log: Path) -> Proc:
+def start(args: list[str], log: Path, env: dict[str, str] | None = None) -> Proc:
+    """`auv-npc ARGS` with its output to `log`; `env`: variables added to this process's environment."""
     log.parent.mkdir(parents=True, exist_ok=True)
     handle = log.open("wb")
-    popen = subprocess.Popen([*CLI, *args], stdout=handle, stderr=subprocess.STDOUT)
+    full_env = {**os.environ, **env} if env else None
+    popen = subprocess.Popen([*CLI, *args], stdout=handle, stderr=subprocess.STDOUT, env=full_env)
     return Proc(popen, log)
 
 
@@ -86,10 +89,15 @@ Middle = Callable[[int], int]
 
 
 def start_pair(
-    tmp: Path, sitl_args: list[str], serve_args: list[str], middle: Middle | None = None
+    tmp: Path,
+    sitl_args: list[str],
+    serve_args: list[str],
+    middle: Middle | None = None,
+    service_env: dict[str, str] | None = None,
 ) -> tuple[Proc, Proc]:
     port = free_udp_port()
-    service = start(["serve", "--mavlink", f"udpin:127.0.0.1:{port}", *serve_args], tmp / "serve.log")
+    serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", *serve_args]
+    service = start(serve, tmp / "serve.log", service_env)
     to = middle(port) if middle is not None else port
     sitl = start(
         ["sitl", "--mavlink", f"udpout:127.0.0.1:{to}", "--out", str(tmp), *sitl_args], tmp / "sitl.log"
@@ -107,10 +115,11 @@ def fly(
     serve_args: list[str],
     timeout: float = 300.0,
     middle: Middle | None = None,
+    service_env: dict[str, str] | None = None,
 ) -> tuple[dict[str, object], dict[str, object]]:
     """SITL + service until both end on their own: (service metrics.json, sitl.json), both written to out."""
     out.mkdir(parents=True, exist_ok=True)
-    sitl, service = start_pair(out, sitl_args, [*serve_args, "--out", str(out)], middle)
+    sitl, service = start_pair(out, sitl_args, [*serve_args, "--out", str(out)], middle, service_env)
     try:
         code = service.wait(timeout)
         if code != 0:
