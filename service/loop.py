@@ -246,9 +246,9 @@ class ServiceLoop:
                 ready, _, _ = select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))
                 if ready:
                     self._receive()
+                    self._collect_garbage()  # after answering, never between a rehearsal and its state
                 elif rehearse_at is not None and self.clock() >= rehearse_at:
                     self.rehearsal.rehearse()  # type: ignore[union-attr]
-                self._collect_garbage()
         finally:
             gc.enable()
         return self.sup.exit_code if self.sup.exit_code is not None else 0

@@ -193,7 +193,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "latency_us_p50": float(np.percentile(lat, 50)) if lat else None,
             "latency_us_p99": float(np.percentile(lat, 99)) if lat else None,
             "latency_us_max": float(max(lat)) if lat else None,
-            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            "peak_rss_mb": peak_rss_mb(),
             "events": dict(loop.events.counts),
             "telemetry_published": getattr(telemetry, "published", None),
             "telemetry_dropped": getattr(telemetry, "dropped", None),
@@ -204,6 +204,19 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
         }
     )
     return out
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident set, MB. From /proc's VmHWM where there is one: getrusage's ru_maxrss
+    carries over the peak of the process that started this one (Linux keeps the larger across fork and
+    exec), so a service started by a 190 MB harness reported 190 MB whatever it used itself."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def write_report(config: ServiceConfig, loop: ServiceLoop, out_dir: Path) -> None:
