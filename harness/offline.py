@@ -28,8 +28,8 @@ from auv_npc.sitl.dynamics import (
     InfanteParams,
     ground_velocity,
     initial_state,
-    rk4,
 )
+from auv_npc.sitl.integrator import PlanarIntegrator
 from auv_npc.sitl.sensor_noise import SensorNoise
 
 SIM_STEP_S = 0.01  # plant RK4 step (docs/controller.md: 0.01 s is ample)
@@ -139,6 +139,7 @@ class _Vehicle:
 
     def __init__(self, plant: PlantOptions, params: InfanteParams, start: tuple[float, float, float]) -> None:
         self.plant, self.params = plant, params
+        self._physics = PlanarIntegrator(params, plant.env)
         self.state = initial_state(*start)
         self._rng = np.random.default_rng(plant.seed)
         self._heading: float | None = None
@@ -167,7 +168,7 @@ class _Vehicle:
         self._sent.append(wrench)
         for i in range(substeps):
             j = (k * substeps + i - lag_steps) // substeps
-            self.state = rk4(self.params, self.plant.env, self.state, self._sent[j] if j >= 0 else NEUTRAL, h)
+            self.state = self._physics.step(self.state, self._sent[j] if j >= 0 else NEUTRAL, h)
 
 
 def simulate(

@@ -7,11 +7,13 @@ parameters are `InfanteParams()` exactly, so today's trajectories are unchanged 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from auv_npc.protocol.vehicle_profile import VehicleProfile
-from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState, rk4
+from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState
 from auv_npc.sitl.heave import HeaveParams, HeaveState, rk4_heave
+from auv_npc.sitl.integrator import PlanarIntegrator
 
 Command = tuple[float, float, float, float]  # X N, Y N, N N m, Z N (down)
 
@@ -22,6 +24,10 @@ class SitlPlant:
     params: InfanteParams
     env: Environment
     heave: HeaveParams
+
+    @functools.cached_property
+    def planar(self) -> PlanarIntegrator:
+        return PlanarIntegrator(self.params, self.env)
 
 
 def plant_from_profile(
@@ -59,7 +65,7 @@ def step(
     plant: SitlPlant, state: PlantState, heave: HeaveState, command: Command, h: float
 ) -> tuple[PlantState, HeaveState]:
     """One RK4 step of both parts with the command held: the planar wrench and the heave force."""
-    planar = rk4(plant.params, plant.env, state, command[:3], h)  # type: ignore[arg-type]
+    planar = plant.planar.step(state, command[:3], h)  # type: ignore[arg-type]
     if heave[1] == 0.0 and heave[2] == 0.0 and command[3] == 0.0 and plant.heave.buoyancy_offset == 0.0:
         return planar, heave  # at rest with no force on it, it stays: exactly what the step would give
     return planar, rk4_heave(plant.heave, heave, command[3], h)
