@@ -58,6 +58,8 @@ class FaultPlan:
             if i.kind == "reboot":
                 self._reboot_at = t
         kinds = {i.kind for i in once if i.kind != "reboot"}
+        if not kinds and self._reboot_at is None:
+            return messages  # the common case, every step of a run without faults: nothing to rewrite
         return [self._fault(m, t, kinds) for m in messages]
 
     def _fault(self, m: Message, t: float, kinds: set[str]) -> Message:

@@ -3,8 +3,9 @@
 `sitl.dynamics.rk4` is the readable form of eq. (1), (2), (43) (damping, Coriolis, the body acceleration and
 the kinematics as separate functions) and stays the reference. This is the same arithmetic, operation for
 operation, with the parameters read into locals once per plant instead of four times per RK4 stage: a test
-holds the two equal to the bit on random states, commands, currents, limits and lags. It takes the SITL's
-physics step from 12 to 7 us, the step that bounds lockstep speed (the SITL is the busy process).
+holds the two equal to the bit on random states, commands, currents, limits and lags. Side by side, one
+step takes 9.4 us against the readable form's 18.7 us; in lockstep the SITL is the busy process (its CPU
+time is its wall time; the service waits on it), so its step is what bounds the speed.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState, Wrench, clip_wrench
+from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState, Wrench
 
 Stage = Callable[[float, float, float, float, float, float, float, float, float, float], PlantState]
 
@@ -71,15 +72,18 @@ def _stage(p: InfanteParams, env: Environment) -> Stage:
 class PlanarIntegrator:
     """`rk4(p, env, s, command, h)` of `sitl.dynamics`, bit for bit, for one plant."""
 
-    __slots__ = ("_rate", "_saturation")
+    __slots__ = ("_limits", "_rate")
 
     def __init__(self, p: InfanteParams, env: Environment) -> None:
         self._rate = _stage(p, env)
-        self._saturation = env.saturation
+        self._limits = env.saturation
 
     def step(self, s: PlantState, command: Wrench, h: float) -> PlantState:
-        """One RK4 step with the command held (after the thrusters' own saturation)."""
-        cx, cy, cz = clip_wrench(command, self._saturation)
+        """One RK4 step with the command held (after the thrusters' own saturation, `clip_wrench`)."""
+        cx, cy, cz = command
+        if self._limits is not None:
+            lx, ly, lz = self._limits
+            cx, cy, cz = min(max(cx, -lx), lx), min(max(cy, -ly), ly), min(max(cz, -lz), lz)
         rate = self._rate
         _, _, psi, u, v, r, xa, ya, na = s
         k1 = rate(psi, u, v, r, xa, ya, na, cx, cy, cz)
@@ -97,6 +101,14 @@ class PlanarIntegrator:
             xa + h * k3[6], ya + h * k3[7], na + h * k3[8], cx, cy, cz,
         )  # fmt: skip
         h6 = h / 6.0
-        return tuple(  # type: ignore[return-value]
-            si + h6 * (a + 2.0 * (b + c) + d) for si, a, b, c, d in zip(s, k1, k2, k3, k4, strict=True)
+        return (
+            s[0] + h6 * (k1[0] + 2.0 * (k2[0] + k3[0]) + k4[0]),
+            s[1] + h6 * (k1[1] + 2.0 * (k2[1] + k3[1]) + k4[1]),
+            s[2] + h6 * (k1[2] + 2.0 * (k2[2] + k3[2]) + k4[2]),
+            s[3] + h6 * (k1[3] + 2.0 * (k2[3] + k3[3]) + k4[3]),
+            s[4] + h6 * (k1[4] + 2.0 * (k2[4] + k3[4]) + k4[4]),
+            s[5] + h6 * (k1[5] + 2.0 * (k2[5] + k3[5]) + k4[5]),
+            s[6] + h6 * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6]),
+            s[7] + h6 * (k1[7] + 2.0 * (k2[7] + k3[7]) + k4[7]),
+            s[8] + h6 * (k1[8] + 2.0 * (k2[8] + k3[8]) + k4[8]),
         )
