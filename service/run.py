@@ -11,8 +11,10 @@ import math
 import resource
 import select
 import signal
+import tempfile
 import time
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -27,6 +29,7 @@ from auv_npc.service.intake import Limits, StateIntake
 from auv_npc.service.loop import ServiceLoop
 from auv_npc.service.missions import MissionSpec
 from auv_npc.service.pilot import Pilot, profile_damping
+from auv_npc.service.report.metrics import Trace
 from auv_npc.service.report.mission_metrics import mission_errors, scoring_window, summarise_mission
 from auv_npc.service.settings import ServiceConfig, settings_of
 from auv_npc.service.supervisor import Supervisor, SupervisorConfig
@@ -93,6 +96,8 @@ def serve(config: ServiceConfig, events: EventLog) -> int:
         delay_s=cfg.delay,
         rate_hz=config.rate_hz,
     )
+    spill = _trace_spill(events)
+    loop.stats.trace = Trace(spill)
     try:
         code = loop.run()
     finally:
@@ -102,7 +107,20 @@ def serve(config: ServiceConfig, events: EventLog) -> int:
         if config.out is not None:
             write_report(config, loop, config.out)
         loop.link.close()
+        if spill is not None:
+            spill.close()
     return code
+
+
+def _trace_spill(events: EventLog) -> BinaryIO | None:
+    """An anonymous temporary file the run's trace spills to (flat memory over hours); in memory if none."""
+    try:
+        return tempfile.TemporaryFile(prefix="auv-npc-trace-")
+    except OSError as exc:  # a read-only companion computer: fly on, the trace grows 6 MB an hour
+        events.emit(
+            "warn", "trace_in_memory", f"no temporary file for the run's trace ({exc}); keeping it in memory"
+        )
+        return None
 
 
 class _MissionPath:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import BinaryIO
 
 import numpy as np
 
@@ -22,13 +23,17 @@ class Trace:
     """One sample per control step: the state the controller saw and the command it sent.
 
     Kept as float64 rows in fixed-size numpy blocks (88 bytes a step) rather than lists of Python floats
-    and tuples (about 420): a service flying for hours grows by 6 MB an hour, not 30 (`auv-npc bench soak`).
-    The columns come out as arrays.
+    and tuples (about 420). With a `spill` file (the service gives it an anonymous temporary file) each full
+    block is written there and its memory reused, so a service flying for hours holds one block, not 6 MB
+    an hour (`auv-npc bench soak`). The columns come out as arrays, read back once after each append.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, spill: BinaryIO | None = None) -> None:
         self._blocks: list[np.ndarray] = []
         self._n = 0  # rows used in the last block
+        self._spill = spill
+        self._spilled = 0  # rows written to the spill file
+        self._cache: np.ndarray | None = None
 
     def append(
         self,
@@ -40,9 +45,16 @@ class Trace:
         depth: float = math.nan,
         depth_ref: float | None = None,
     ) -> None:
-        if not self._blocks or self._n == _CHUNK:
+        if not self._blocks:
             self._blocks.append(np.empty((_CHUNK, _COLUMNS)))
+        elif self._n == _CHUNK:
+            if self._spill is not None:
+                self._spill.write(self._blocks[-1].tobytes())  # then the same block takes the next rows
+                self._spilled += _CHUNK
+            else:
+                self._blocks.append(np.empty((_CHUNK, _COLUMNS)))
             self._n = 0
+        self._cache = None
         row = self._blocks[-1][self._n]
         row[_T] = t
         row[_ETA : _ETA + 3] = eta
@@ -54,12 +66,23 @@ class Trace:
         self._n += 1
 
     def __len__(self) -> int:
-        return (len(self._blocks) - 1) * _CHUNK + self._n if self._blocks else 0
+        return self._spilled + (len(self._blocks) - 1) * _CHUNK + self._n if self._blocks else 0
 
     def _rows(self) -> np.ndarray:
+        if self._cache is not None:
+            return self._cache
         if not self._blocks:
             return np.empty((0, _COLUMNS))
-        return np.concatenate([*self._blocks[:-1], self._blocks[-1][: self._n]])
+        parts = [*self._blocks[:-1], self._blocks[-1][: self._n]]
+        if self._spilled:
+            assert self._spill is not None
+            self._spill.flush()
+            self._spill.seek(0)
+            spilled = np.frombuffer(self._spill.read(self._spilled * _COLUMNS * 8), dtype=np.float64)
+            self._spill.seek(0, 2)  # appends go on at the end
+            parts.insert(0, spilled.reshape(self._spilled, _COLUMNS))
+        self._cache = np.concatenate(parts)
+        return self._cache
 
     @property
     def t(self) -> np.ndarray:
