@@ -25,7 +25,7 @@ from auv_npc.service.pilot import Pilot
 @dataclass(frozen=True)
 class WarmupTiming:
     lead_s: float = 0.001  # rehearse this long before the state is due (0.5 ms: often too late)
-    min_period_s: float = 0.005  # below this the caches do not go cold, and there is no room
+    min_period_s: float = 0.008  # states closer than this (lockstep, realtime at 10x) are not rehearsed
     window: int = 8  # intervals the period is the median of
 
 
