@@ -36,25 +36,26 @@ class ArrivalClock:
         self.timing = timing
         self._intervals: deque[float] = deque(maxlen=timing.window)
         self._last: float | None = None
-        self._rehearsed = True  # nothing to rehearse before the first state
+        self._due: float | None = None  # when to rehearse in this interval; None: not in this one
 
     def arrived(self, now: float) -> None:
+        """A state came at `now`: the rehearsal time of the interval it opens, decided once here (the loop
+        asks at every wake-up)."""
         if self._last is not None:
             self._intervals.append(now - self._last)
         self._last = now
-        self._rehearsed = False
+        self._due = None
+        if len(self._intervals) == self.timing.window:
+            period = statistics.median(self._intervals)
+            if period >= self.timing.min_period_s:
+                self._due = now + period - self.timing.lead_s
 
     def due_at(self) -> float | None:
         """The monotonic time to rehearse at, or None: done for this interval, or no steady period yet."""
-        if self._rehearsed or self._last is None or len(self._intervals) < self.timing.window:
-            return None
-        period = statistics.median(self._intervals)
-        if period < self.timing.min_period_s:
-            return None
-        return self._last + period - self.timing.lead_s
+        return self._due
 
     def rehearsed(self) -> None:
-        self._rehearsed = True
+        self._due = None
 
 
 @dataclass(frozen=True, slots=True)
