@@ -10,6 +10,11 @@ from auv_npc.service.settings import PRESET_NAMES
 SCENARIO_NAMES = ("paper-circle",)
 
 
+def _add_out(parser: Any, default: str) -> None:
+    """Every command's output folder, said the same way."""
+    parser.add_argument("--out", default=default, metavar="DIR", help="output folder (default: %(default)s)")
+
+
 def _positive(text: str) -> float:
     value = float(text)
     if not value > 0:
@@ -125,9 +130,7 @@ def _add_bench_soak_parser(bench: Any) -> None:
         description="Flies the SITL in realtime at --rate for --minutes, samples the service's resident "
         "memory every --every seconds; prints the slope (MB/h), writes bench.json and bench.md.",
     )
-    b.add_argument(
-        "--out", default="runs/bench-soak", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(b, "runs/bench-soak")
     b.add_argument(
         "--minutes", type=_positive, default=60.0, help="length of the soak (default: %(default)s)"
     )
@@ -166,9 +169,7 @@ def _add_simulate_parser(sub: Any) -> None:
         metavar="SECONDS",
         help="simulated time (default: the scenario's, 400 s)",
     )
-    p.add_argument(
-        "--out", default="runs/simulate", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(p, "runs/simulate")
     _add_plant_options(p)
     _add_simulate_sensing_options(p)
     p.set_defaults(handler=_simulate)
@@ -180,7 +181,7 @@ def _add_demo_parser(sub: Any) -> None:
         help="the README demo: Example 5 end to end, results in runs/demo",
         description="Runs the embedded default set-up on loopback and writes metrics and figures.",
     )
-    p.add_argument("--out", default="runs/demo", metavar="DIR", help="output folder (default: %(default)s)")
+    _add_out(p, "runs/demo")
     p.set_defaults(handler=_demo)
 
 
@@ -191,9 +192,7 @@ def _add_bench_control_parser(bench: Any) -> None:
         description="paper/anchored/default/none/oracle at d = 2 s, default, anchored and none at d in "
         "{0, 0.5, 1, 2, 3, 4} s; prints a table, writes bench.json and bench.md.",
     )
-    b.add_argument(
-        "--out", default="runs/bench-control", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(b, "runs/bench-control")
     b.add_argument(
         "--duration",
         type=_positive,
@@ -212,9 +211,7 @@ def _add_bench_loop_parser(bench: Any) -> None:
         "state-in -> command-out latency at 50 and 20 Hz in realtime, the service and a bare-echo peer "
         "alternated; prints a table, writes bench.json and bench.md.",
     )
-    b.add_argument(
-        "--out", default="runs/bench-loop", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(b, "runs/bench-loop")
     b.add_argument(
         "--realtime-seconds",
         type=_positive,
@@ -235,9 +232,7 @@ def _add_bench_telemetry_parser(bench: Any) -> None:
         description="Publishes --messages records into a recorder (no loss allowed), then flies "
         "Example 5 in lockstep with telemetry off and on, alternated; prints the p99 ratio.",
     )
-    b.add_argument(
-        "--out", default="runs/bench-telemetry", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(b, "runs/bench-telemetry")
     b.add_argument("--messages", type=int, default=200_000, help="messages for the throughput test")
     b.set_defaults(handler=_bench)
 
@@ -250,9 +245,7 @@ def _add_bench_robustness_parser(bench: argparse._SubParsersAction) -> None:
         "magnitude x direction, noise level x delay; several seeds where noise is on) for each preset, "
         "on every local core or a Dask cluster; writes robustness.json, robustness.md and heat maps.",
     )
-    b.add_argument(
-        "--out", default="runs/bench-robustness", metavar="DIR", help="output folder (default: %(default)s)"
-    )
+    _add_out(b, "runs/bench-robustness")
     b.add_argument("--quick", action="store_true", help="a 3 x 3 sub-grid, 2 seeds, 200 s runs: minutes")
     b.add_argument(
         "--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786"
