@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-from auv_npc.protocol import messages, mission_messages
+from auv_npc.protocol import messages, mission_messages, scalar_wire
 from auv_npc.protocol.mavlink import mav
 from auv_npc.protocol.messages import Message
 from auv_npc.protocol.signing import SigningKey, Verdict, Verifier, signing_timestamp
@@ -67,6 +67,16 @@ TYPES: dict[str, type[Message]] = _registry()
 @functools.cache
 def _wire_class(name: str) -> Any:
     return getattr(mav, f"MAVLink_{name.lower()}_message")
+
+
+def _scalar_layouts() -> dict[str, scalar_wire.ScalarLayout]:
+    """The types we read that are numbers only: packed and unpacked without a pymavlink object."""
+    found = {name: scalar_wire.layout(cls, _wire_class(name)) for name, cls in TYPES.items()}
+    return {name: lay for name, lay in found.items() if lay is not None}
+
+
+SCALAR: dict[str, scalar_wire.ScalarLayout] = _scalar_layouts()
+SCALAR_BY_ID: dict[int, scalar_wire.ScalarLayout] = {lay.msg_id: lay for lay in SCALAR.values()}
 
 
 @functools.cache
@@ -179,7 +189,11 @@ class Codec:
         if self._clock is not None and out.signing.sign_outgoing:
             # never behind the wall clock, always increasing (pymavlink adds one per signed frame)
             out.signing.timestamp = max(out.signing.timestamp, signing_timestamp(self._clock()))
-        data = bytes(to_wire(message).pack(out))
+        lay = SCALAR.get(message.NAME)
+        if lay is not None and not out.signing.sign_outgoing:
+            data = scalar_wire.pack(lay, message, out.seq, out.srcSystem, out.srcComponent)
+        else:
+            data = bytes(to_wire(message).pack(out))
         out.seq = (out.seq + 1) % 256
         self.sent += 1
         return data
@@ -207,6 +221,24 @@ class Codec:
         A message id this dialect does not know cannot have its CRC checked (the CRC extra is per message):
         it is dropped, and a byte stream must not trust its length either.
         """
+        if len(buf) >= V2_HEADER and buf[0] == V2:
+            length, incompat, system, component, msg_id = scalar_wire.header(buf)
+            lay = SCALAR_BY_ID.get(msg_id)
+            if lay is not None:
+                return self._decode_scalar(buf, lay, length, incompat, (system, component))
+        return self._decode_pymavlink(buf)
+
+    def _decode_scalar(
+        self, buf: bytearray, lay: scalar_wire.ScalarLayout, length: int, incompat: int, src: tuple[int, int]
+    ) -> tuple[Status, Frame | None]:
+        """`_decode_pymavlink`'s verdict and frame for a numbers-only type, without pymavlink's object."""
+        whole = V2_HEADER + length + CRC_LEN + (SIGNATURE_LEN if incompat & IFLAG_SIGNED else 0)
+        if len(buf) != whole or not scalar_wire.crc_holds(lay, buf, length):
+            self.counters.bad += 1
+            return Status.CORRUPT, None
+        return Status.CHECKED, self._accept(buf, src, lay.name, lambda: scalar_wire.unpack(lay, buf, length))
+
+    def _decode_pymavlink(self, buf: bytearray) -> tuple[Status, Frame | None]:
         try:
             msg = self._in.decode(buf)
         except Exception:  # pymavlink raises MAVError, struct.error, IndexError... on a corrupt frame
@@ -215,11 +247,15 @@ class Codec:
         if msg.get_type().startswith("UNKNOWN"):
             self.counters.unknown += 1
             return Status.UNKNOWN, None
-        return Status.CHECKED, self._accept(buf, msg)
-
-    def _accept(self, buf: bytearray, msg: Any) -> Frame | None:
-        signed = buf[0] == V2 and bool(buf[2] & IFLAG_SIGNED)
         src = (msg.get_srcSystem(), msg.get_srcComponent())
+        name = msg.get_type()
+        return Status.CHECKED, self._accept(buf, src, name, lambda: from_wire(msg) if name in TYPES else None)
+
+    def _accept(
+        self, buf: bytearray, src: tuple[int, int], name: str, message: Callable[[], Message | None]
+    ) -> Frame | None:
+        """The frame, if signing lets it in; `message` makes the typed message only then."""
+        signed = buf[0] == V2 and bool(buf[2] & IFLAG_SIGNED)
         if self._verifier is not None:
             wall = self._clock() if self._clock else 0.0
             verdict = self._verifier.check(buf, src, wall) if signed else None
@@ -233,8 +269,7 @@ class Codec:
                 self.counters.replayed += 1
                 return None
         self.counters.frames += 1
-        name = msg.get_type()
-        return Frame(src[0], src[1], from_wire(msg) if name in TYPES else None, name, signed)
+        return Frame(src[0], src[1], message(), name, signed)
 
 
 @dataclass
