@@ -68,6 +68,7 @@ class PhysicsIdentifier:
             raise ValueError(
                 f"no timing candidate is possible with d = {delay} s: {config.timing_candidates}"
             )
+        self._longest_delay = max(0.0, float(self._timings[:, 0].max()))  # the bank is fixed: once
         k = len(self._timings)
         # a zero row and column of P keeps its parameter where it starts
         p0 = np.full(N_PARAMS, config.p0_drift)
@@ -146,7 +147,7 @@ class PhysicsIdentifier:
     @property
     def longest_delay(self) -> float:
         """The largest extra delay weighed (>= 0): the delay buffer must keep commands that much longer."""
-        return max(0.0, float(self._timings[:, 0].max()))
+        return self._longest_delay
 
     def advance(
         self,
