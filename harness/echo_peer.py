@@ -3,7 +3,7 @@
 It listens where the service would, says HEARTBEAT, arms the vehicle in MANUAL, asks for ATTITUDE and
 LOCAL_POSITION_NED at the rate, and answers each new state with a MANUAL_CONTROL at once: the same transport,
 codec, state assembly and encoding as the service, no intake, supervisor, controller or telemetry. What it
-measures from a datagram's arrival to its answer is what pymavlink and this machine allow; the service's
+measures from a datagram's arrival to its answer is what the wire work on this machine allows; the service's
 latency is reported against it as a ratio.
 
     python -m auv_npc.harness.echo_peer --mavlink udpin:127.0.0.1:PORT --rate 50 --duration 15 --out FILE

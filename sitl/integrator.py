@@ -4,8 +4,8 @@
 the kinematics as separate functions) and stays the reference. This is the same arithmetic, operation for
 operation, with the parameters read into locals once per plant instead of four times per RK4 stage: a test
 holds the two equal to the bit on random states, commands, currents, limits and lags. Side by side, one
-step takes 9.4 us against the readable form's 18.7 us; in lockstep the SITL is the busy process (its CPU
-time is its wall time; the service waits on it), so its step is what bounds the speed.
+step takes 9.4 us against the readable form's 18.7 us, and a lockstep state is five of them: in lockstep
+the SITL and the service run side by side, and the slower of the two sets the pace.
 """
 
 from __future__ import annotations
