@@ -1,6 +1,7 @@
-"""`auv-npc bench loop`: lockstep speed (telemetry off, and on with a recorder keeping every message), the
-state-in -> command-out latency in realtime against a bare-echo peer measured beside it, the service's RSS,
-and the time `auv-npc --help` takes. Runs are alternated and repeated; medians are the figures."""
+"""`auv-npc bench loop`: lockstep speed (telemetry off, and on with a recorder keeping every message, each
+beside the SITL with a bare-echo peer: the floor the machine allows at the time), the state-in -> command-out
+latency in realtime against the bare-echo peer measured beside it, the service's RSS, and the time
+`auv-npc --help` takes. Runs are alternated and repeated; medians are the figures."""
 
 from __future__ import annotations
 
@@ -27,6 +28,8 @@ from auv_npc.shore.mcapio import read as read_mcap
 TARGET_SPEED_ON, TARGET_SPEED_OFF = 200.0, 250.0
 TARGET_P99_RATIO, TARGET_P50_EXTRA_US = 1.3, 100.0
 MISSION = "400"
+LOCKSTEP_RATE_HZ = 20.0  # the service's default control rate: the echo asks for the states as often
+ECHO = [sys.executable, "-m", "auv_npc.harness.echo_peer"]
 
 
 def _lockstep(out: Path, telemetry: bool) -> dict[str, object]:
@@ -75,29 +78,36 @@ def _interpreted_rss(out: Path) -> float:
     return float(metrics["peak_rss_mb"])  # type: ignore[arg-type]
 
 
-def _echo_latency(out: Path, rate: float, seconds: float) -> dict[str, float]:
+def _run_echo(out: Path, sitl_args: list[str], echo_args: list[str], seconds: float) -> dict[str, object]:
+    """The SITL with the bare-echo peer in the service's place: (the echo's report, the SITL's)."""
     out.mkdir(parents=True, exist_ok=True)
     port = free_udp_port()
-    sitl = start(["sitl", "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(out)], out / "sitl.log")
+    sitl = start(
+        ["sitl", "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(out), *sitl_args], out / "sitl.log"
+    )
     try:
-        cmd = [
-            sys.executable,
-            "-m",
-            "auv_npc.harness.echo_peer",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-            "--rate",
-            f"{rate:g}",
-            "--duration",
-            f"{seconds:g}",
-            "--out",
-            str(out / "echo.json"),
-        ]
+        cmd = [*ECHO, "--mavlink", f"udpin:127.0.0.1:{port}", "--out", str(out / "echo.json"), *echo_args]
         subprocess.run(cmd, check=True, timeout=seconds + 120)
+        if sitl_args:
+            sitl.wait(60)  # lockstep: the SITL ends with its mission and writes its report
     finally:
         sitl.stop()
-    e = read_json(out / "echo.json")
+    return read_json(out / "echo.json")
+
+
+def _echo_latency(out: Path, rate: float, seconds: float) -> dict[str, float]:
+    e = _run_echo(out, [], ["--rate", f"{rate:g}", "--duration", f"{seconds:g}"], seconds)
     return {"p50": float(e["latency_us_p50"]), "p99": float(e["latency_us_p99"])}  # type: ignore[arg-type]
+
+
+def _echo_lockstep(out: Path) -> dict[str, object]:
+    """The lockstep floor: the same mission with a peer that answers each state at once and computes
+    nothing, so the speed is what the SITL and the wire allow on this machine now."""
+    states = round(float(MISSION) * LOCKSTEP_RATE_HZ) + 1
+    echo_args = ["--rate", f"{LOCKSTEP_RATE_HZ:g}", "--states", str(states), "--duration", "120"]
+    _run_echo(out, ["--clock", "lockstep", "--duration", MISSION], echo_args, 120.0)
+    sitl = read_json(out / "sitl.json")
+    return {"speed_x": sitl["speed_x"], "missed": sitl["missed_deadlines"]}
 
 
 def _help_time() -> float:
@@ -111,7 +121,7 @@ def _help_time() -> float:
 
 def run_bench_loop(args: argparse.Namespace) -> int:
     out, repeats, seconds = Path(args.out), args.repeats, args.realtime_seconds
-    steps = 2 * repeats + 2 * 2 * repeats + 2
+    steps = 3 * repeats + 2 * 2 * repeats + 2
     n = 0
 
     def step(what: str) -> None:
@@ -119,11 +129,13 @@ def run_bench_loop(args: argparse.Namespace) -> int:
         n += 1
         print(f"[{n}/{steps}] {what} ...", flush=True)
 
-    lock: dict[str, list[dict[str, object]]] = {"off": [], "on": []}
+    lock: dict[str, list[dict[str, object]]] = {"off": [], "on": [], "echo": []}
     for i in range(repeats):
         for mode in ("off", "on"):
             step(f"lockstep Example 5, {MISSION} s, telemetry {'on, a recorder' if mode == 'on' else 'off'}")
             lock[mode].append(_lockstep(out / f"lockstep-{mode}-{i + 1}", mode == "on"))
+        step(f"lockstep Example 5, {MISSION} s: the bare-echo peer")
+        lock["echo"].append(_echo_lockstep(out / f"lockstep-echo-{i + 1}"))
     latency: dict[str, dict[str, list[dict[str, float]]]] = {}
     for rate in (50.0, 20.0):
         runs: dict[str, list[dict[str, float]]] = {"service": [], "echo": []}
@@ -148,7 +160,7 @@ def _median(runs: list[dict], key: str) -> float:
 
 def _summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
     result: dict[str, object] = {"lockstep": lock, "realtime": latency, "help_s": help_s}
-    for mode in ("off", "on"):
+    for mode in ("off", "on", "echo"):
         result[f"lockstep_speed_x_{mode}"] = _median(lock[mode], "speed_x")
     result["lockstep_recorded_all"] = all(r["recorded"] == r["published"] for r in lock["on"])
     for rate, runs in latency.items():
@@ -167,7 +179,8 @@ def _summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
 
 
 def _runs(runs: list[dict]) -> str:
-    return ", ".join(f"{x['speed_x']:.0f}" for x in runs)
+    missed = sum(int(x["missed"]) for x in runs)
+    return ", ".join(f"{x['speed_x']:.0f}" for x in runs) + f"; {missed} missed deadlines"
 
 
 def _rows(r: dict) -> list[tuple[str, str, str]]:
@@ -184,6 +197,13 @@ def _rows(r: dict) -> list[tuple[str, str, str]]:
             f"{_runs(lock['on'])}); recorded = published: "
             f"{r['lockstep_recorded_all']}",
             f">= {TARGET_SPEED_ON:.0f}x, every message",
+        ),
+        (
+            "  the floor: the SITL with the bare echo",
+            f"median {r['lockstep_speed_x_echo']:.0f}x (runs {_runs(lock['echo'])}); the service at "
+            f"{r['lockstep_speed_x_off'] / r['lockstep_speed_x_echo']:.2f} of it, "
+            f"{r['lockstep_speed_x_on'] / r['lockstep_speed_x_echo']:.2f} with telemetry",
+            "-",
         ),
     ]
     for rate in ("50", "20"):

@@ -40,7 +40,8 @@ from auv_npc.protocol.transport import Transport
 from auv_npc.protocol.vehicle_commands import arm, message_interval, set_mode
 
 
-def echo(mavlink: str, rate: float, duration: float) -> dict[str, object]:
+def echo(mavlink: str, rate: float, duration: float, states: int | None = None) -> dict[str, object]:
+    """Answer states for `duration` wall seconds from the first (or until `states` are answered)."""
     link = Transport(
         parse_connection(mavlink), Codec(GCS_SYSID, SERVICE_COMPID), (VEHICLE_SYSID, VEHICLE_COMPID)
     )
@@ -50,7 +51,7 @@ def echo(mavlink: str, rate: float, duration: float) -> dict[str, object]:
     first: float | None = None
     next_hello = time.monotonic()
     try:
-        while first is None or time.monotonic() - first < duration:
+        while (first is None or time.monotonic() - first < duration) and len(latencies) != states:
             now = time.monotonic()
             if now >= next_hello:
                 next_hello = now + 0.5
@@ -93,9 +94,10 @@ def main() -> None:
     p.add_argument("--mavlink", required=True)
     p.add_argument("--rate", type=float, default=50.0)
     p.add_argument("--duration", type=float, default=15.0)
+    p.add_argument("--states", type=int, default=None, help="stop once this many states are answered")
     p.add_argument("--out", type=Path, required=True)
     a = p.parse_args()
-    a.out.write_text(json.dumps(echo(a.mavlink, a.rate, a.duration), indent=2) + "\n")
+    a.out.write_text(json.dumps(echo(a.mavlink, a.rate, a.duration, a.states), indent=2) + "\n")
 
 
 if __name__ == "__main__":
