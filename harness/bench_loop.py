@@ -28,13 +28,14 @@ from auv_npc.shore.mcapio import read as read_mcap
 TARGET_SPEED_ON, TARGET_SPEED_OFF = 200.0, 250.0
 TARGET_P99_RATIO, TARGET_P50_EXTRA_US = 1.3, 100.0
 MISSION = "400"
-LOCKSTEP_RATE_HZ = 20.0  # the service's default control rate: the echo asks for the states as often
+LOCKSTEP_RATE = "20"  # Hz: the service's default, given to the service and to the echo alike
+ECHO_LOCKSTEP_TIMEOUT_S = 120.0
 ECHO = [sys.executable, "-m", "auv_npc.harness.echo_peer"]
 
 
 def _lockstep(out: Path, telemetry: bool) -> dict[str, object]:
     sitl_args = ["--clock", "lockstep", "--duration", MISSION]
-    serve = ["--arm", "--duration", MISSION]
+    serve = ["--arm", "--duration", MISSION, "--rate", LOCKSTEP_RATE]
     if not telemetry:
         _, sitl = fly(out, sitl_args, [*serve, "--no-telemetry"])
         return {"speed_x": sitl["speed_x"], "missed": sitl["missed_deadlines"]}
@@ -78,8 +79,11 @@ def _interpreted_rss(out: Path) -> float:
     return float(metrics["peak_rss_mb"])  # type: ignore[arg-type]
 
 
-def _run_echo(out: Path, sitl_args: list[str], echo_args: list[str], seconds: float) -> dict[str, object]:
-    """The SITL with the bare-echo peer in the service's place: (the echo's report, the SITL's)."""
+def _run_echo(
+    out: Path, sitl_args: list[str], echo_args: list[str], seconds: float, sitl_ends: bool = False
+) -> dict[str, object]:
+    """The SITL with the bare-echo peer in the service's place for up to `seconds`: the echo's report
+    (`sitl_ends`: the SITL's mission ends on its own; wait for it to write sitl.json)."""
     out.mkdir(parents=True, exist_ok=True)
     port = free_udp_port()
     sitl = start(
@@ -88,8 +92,8 @@ def _run_echo(out: Path, sitl_args: list[str], echo_args: list[str], seconds: fl
     try:
         cmd = [*ECHO, "--mavlink", f"udpin:127.0.0.1:{port}", "--out", str(out / "echo.json"), *echo_args]
         subprocess.run(cmd, check=True, timeout=seconds + 120)
-        if sitl_args:
-            sitl.wait(60)  # lockstep: the SITL ends with its mission and writes its report
+        if sitl_ends:
+            sitl.wait(60)
     finally:
         sitl.stop()
     return read_json(out / "echo.json")
@@ -103,9 +107,10 @@ def _echo_latency(out: Path, rate: float, seconds: float) -> dict[str, float]:
 def _echo_lockstep(out: Path) -> dict[str, object]:
     """The lockstep floor: the same mission with a peer that answers each state at once and computes
     nothing, so the speed is what the SITL and the wire allow on this machine now."""
-    states = round(float(MISSION) * LOCKSTEP_RATE_HZ) + 1
-    echo_args = ["--rate", f"{LOCKSTEP_RATE_HZ:g}", "--states", str(states), "--duration", "120"]
-    _run_echo(out, ["--clock", "lockstep", "--duration", MISSION], echo_args, 120.0)
+    states = round(float(MISSION) * float(LOCKSTEP_RATE)) + 1
+    limit = ECHO_LOCKSTEP_TIMEOUT_S
+    echo_args = ["--rate", LOCKSTEP_RATE, "--states", str(states), "--duration", f"{limit:g}"]
+    _run_echo(out, ["--clock", "lockstep", "--duration", MISSION], echo_args, limit, sitl_ends=True)
     sitl = read_json(out / "sitl.json")
     return {"speed_x": sitl["speed_x"], "missed": sitl["missed_deadlines"]}
 
