@@ -18,11 +18,8 @@ from typing import Any
 from auv_npc.protocol import messages, mission_messages, scalar_wire
 from auv_npc.protocol.mavlink import mav
 from auv_npc.protocol.messages import Message
+from auv_npc.protocol.scalar_wire import CRC_LEN, IFLAG_SIGNED, SIGNATURE_LEN, V1, V1_HEADER, V2, V2_HEADER
 from auv_npc.protocol.signing import SigningKey, Verdict, Verifier, signing_timestamp
-
-V1, V2 = 0xFE, 0xFD
-V1_HEADER, V2_HEADER, CRC_LEN, SIGNATURE_LEN = 6, 10, 2, 13
-IFLAG_SIGNED = 0x01
 
 
 class Status(Enum):
@@ -222,18 +219,17 @@ class Codec:
         it is dropped, and a byte stream must not trust its length either.
         """
         if len(buf) >= V2_HEADER and buf[0] == V2:
-            length, incompat, system, component, msg_id = scalar_wire.header(buf)
+            length, system, component, msg_id = scalar_wire.header(buf)
             lay = SCALAR_BY_ID.get(msg_id)
             if lay is not None:
-                return self._decode_scalar(buf, lay, length, incompat, (system, component))
+                return self._decode_scalar(buf, lay, length, (system, component))
         return self._decode_pymavlink(buf)
 
     def _decode_scalar(
-        self, buf: bytearray, lay: scalar_wire.ScalarLayout, length: int, incompat: int, src: tuple[int, int]
+        self, buf: bytearray, lay: scalar_wire.ScalarLayout, length: int, src: tuple[int, int]
     ) -> tuple[Status, Frame | None]:
         """`_decode_pymavlink`'s verdict and frame for a numbers-only type, without pymavlink's object."""
-        whole = V2_HEADER + length + CRC_LEN + (SIGNATURE_LEN if incompat & IFLAG_SIGNED else 0)
-        if len(buf) != whole or not scalar_wire.crc_holds(lay, buf, length):
+        if len(buf) != _frame_length(buf, 0) or not scalar_wire.crc_holds(lay, buf, length):
             self.counters.bad += 1
             return Status.CORRUPT, None
         return Status.CHECKED, self._accept(buf, src, lay.name, lambda: scalar_wire.unpack(lay, buf, length))

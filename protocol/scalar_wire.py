@@ -22,8 +22,10 @@ import fastcrc
 
 from auv_npc.protocol.messages import Message
 
-V2 = 0xFD
-V2_HEADER = 10
+# MAVLink's framing, for this module and protocol.codec
+V1, V2 = 0xFE, 0xFD  # start-of-frame markers
+V1_HEADER, V2_HEADER, CRC_LEN, SIGNATURE_LEN = 6, 10, 2, 13
+IFLAG_SIGNED = 0x01
 _HEADER = struct.Struct("<BBBBBBBHB")  # marker, length, incompat, compat, seq, system, component, id (24 bit)
 _CRC = struct.Struct("<H")
 
@@ -81,21 +83,24 @@ def pack(lay: ScalarLayout, message: Message, seq: int, system: int, component: 
         n -= 1
     mid = lay.msg_id
     frame = _HEADER.pack(V2, n, 0, 0, seq, system, component, mid & 0xFFFF, mid >> 16) + payload[:n]
-    crc = crc16(_CRC_EXTRA[lay.crc_extra], crc16(memoryview(frame)[1:], 0xFFFF))
-    return frame + _CRC.pack(crc)
+    return frame + _CRC.pack(_crc(lay, frame, len(frame)))
 
 
-def header(buf: bytes | bytearray) -> tuple[int, int, int, int, int]:
-    """(payload length, incompat flags, source system, source component, message id) of a MAVLink 2 frame
-    (at least its 10 header bytes)."""
-    _, length, incompat, _, _, system, component, low, high = _HEADER.unpack_from(buf)
-    return length, incompat, system, component, low | (high << 16)
+def header(buf: bytes | bytearray) -> tuple[int, int, int, int]:
+    """(payload length, source system, source component, message id) of a MAVLink 2 frame (at least its 10
+    header bytes)."""
+    _, length, _, _, _, system, component, low, high = _HEADER.unpack_from(buf)
+    return length, system, component, low | (high << 16)
+
+
+def _crc(lay: ScalarLayout, frame: bytes | bytearray, end: int) -> int:
+    """MAVLink's checksum: header (without the marker) and payload up to `end`, then the CRC extra."""
+    return crc16(_CRC_EXTRA[lay.crc_extra], crc16(memoryview(frame)[1:end], 0xFFFF))
 
 
 def crc_holds(lay: ScalarLayout, buf: bytes | bytearray, length: int) -> bool:
     end = V2_HEADER + length
-    crc = crc16(_CRC_EXTRA[lay.crc_extra], crc16(memoryview(buf)[1:end], 0xFFFF))
-    return crc == _CRC.unpack_from(buf, end)[0]
+    return _crc(lay, buf, end) == _CRC.unpack_from(buf, end)[0]
 
 
 def unpack(lay: ScalarLayout, buf: bytes | bytearray, length: int) -> Message:
