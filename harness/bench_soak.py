@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from auv_npc.harness.bench_report import measure_table, write_report
-from auv_npc.harness.launch import SITL_GRACE_S, ProcessFailed, read_json, start_pair
+from auv_npc.harness.launch import SITL_GRACE_S, ProcessFailed, free_tcp_port, read_json, start_pair
 
 WARM_UP_S = 120.0  # the first minutes hold the compiler's one-off allocations: not counted in the slope
 TARGET_SLOPE_MB_PER_H = 1.0  # "flat": under a megabyte an hour
@@ -38,6 +38,9 @@ def slope_mb_per_h(t_s: np.ndarray, rss: np.ndarray) -> float:
 def soak(out: Path, seconds: float, rate: float, every: float) -> dict[str, object]:
     out.mkdir(parents=True, exist_ok=True)
     serve = ["--arm", "--rate", f"{rate:g}", "--duration", f"{seconds:g}", "--out", str(out)]
+    # telemetry on as deployed, on a Zenoh endpoint of its own: an hour on the loopback hub would feed every
+    # recorder and test started beside it on this machine
+    serve += ["--zenoh-listen", f"tcp/127.0.0.1:{free_tcp_port()}"]
     sitl, service = start_pair(out, ["--clock", "realtime"], serve)
     samples: list[tuple[float, float]] = []
     t0 = time.monotonic()
