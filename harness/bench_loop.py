@@ -1,6 +1,7 @@
 """`auv-npc bench loop`: lockstep speed (telemetry off, and on with a recorder keeping every message, each
 beside the SITL with a bare-echo peer: the floor the machine allows at the time), the state-in -> command-out
-latency in realtime against the bare-echo peer measured beside it, the service's RSS, and the time
+latency in realtime against the bare-echo peer measured beside it (the service as it comes, and with the
+opt-in --warm-spin), the service's RSS, and the time
 `auv-npc --help` takes. Runs are alternated and repeated; medians are the figures."""
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ TARGET_P99_RATIO, TARGET_P50_EXTRA_US = 1.3, 100.0
 MISSION = "400"
 LOCKSTEP_RATE = "20"  # Hz: the service's default, given to the service and to the echo alike
 ECHO_LOCKSTEP_TIMEOUT_S = 120.0
+WARM_SPIN = "0.002"  # s: the rehearsal comes 1 ms before the state is due, and states jitter
 ECHO = [sys.executable, "-m", "auv_npc.harness.echo_peer"]
 
 
@@ -54,11 +56,11 @@ def _lockstep(out: Path, telemetry: bool) -> dict[str, object]:
     }
 
 
-def _service_latency(out: Path, rate: float, seconds: float) -> dict[str, float]:
+def _service_latency(out: Path, rate: float, seconds: float, *extra: str) -> dict[str, float]:
     metrics, _ = fly(
         out,
         ["--clock", "realtime"],
-        ["--arm", "--rate", f"{rate:g}", "--duration", f"{seconds:g}", "--no-telemetry"],
+        ["--arm", "--rate", f"{rate:g}", "--duration", f"{seconds:g}", "--no-telemetry", *extra],
     )
     return {
         "p50": float(metrics["latency_us_p50"]),
@@ -126,7 +128,7 @@ def _help_time() -> float:
 
 def run_bench_loop(args: argparse.Namespace) -> int:
     out, repeats, seconds = Path(args.out), args.repeats, args.realtime_seconds
-    steps = 3 * repeats + 2 * 2 * repeats + 2
+    steps = 3 * repeats + 2 * 3 * repeats + 2
     n = 0
 
     def step(what: str) -> None:
@@ -143,10 +145,13 @@ def run_bench_loop(args: argparse.Namespace) -> int:
         lock["echo"].append(_echo_lockstep(out / f"lockstep-echo-{i + 1}"))
     latency: dict[str, dict[str, list[dict[str, float]]]] = {}
     for rate in (50.0, 20.0):
-        runs: dict[str, list[dict[str, float]]] = {"service": [], "echo": []}
+        runs: dict[str, list[dict[str, float]]] = {"service": [], "spin": [], "echo": []}
         for i in range(repeats):
             step(f"realtime {rate:g} Hz, {seconds:g} s: the service")
             runs["service"].append(_service_latency(out / f"rt{rate:g}-service-{i + 1}", rate, seconds))
+            step(f"realtime {rate:g} Hz, {seconds:g} s: the service with --warm-spin {WARM_SPIN}")
+            spin_out = out / f"rt{rate:g}-spin-{i + 1}"
+            runs["spin"].append(_service_latency(spin_out, rate, seconds, "--warm-spin", WARM_SPIN))
             step(f"realtime {rate:g} Hz, {seconds:g} s: the bare-echo peer")
             runs["echo"].append(_echo_latency(out / f"rt{rate:g}-echo-{i + 1}", rate, seconds))
         latency[f"{rate:g}"] = runs
@@ -171,6 +176,7 @@ def _summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
     for rate, runs in latency.items():
         s50, e50 = _median(runs["service"], "p50"), _median(runs["echo"], "p50")
         s99, e99 = _median(runs["service"], "p99"), _median(runs["echo"], "p99")
+        w50, w99 = _median(runs["spin"], "p50"), _median(runs["spin"], "p99")
         result[f"rt{rate}"] = {
             "service_p50": s50,
             "echo_p50": e50,
@@ -178,6 +184,10 @@ def _summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
             "echo_p99": e99,
             "p99_ratio": s99 / e99,
             "p50_extra_us": s50 - e50,
+            "spin_p50": w50,
+            "spin_p99": w99,
+            "spin_p99_ratio": w99 / e99,
+            "spin_p50_extra_us": w50 - e50,
         }
     result["service_peak_rss_mb"] = max(r["rss_mb"] for runs in latency.values() for r in runs["service"])
     return result
@@ -226,6 +236,14 @@ def _rows(r: dict) -> list[tuple[str, str, str]]:
             (
                 f"  ratio to the bare echo, {rate} Hz",
                 f"p99 x{x['p99_ratio']:.2f}, p50 +{x['p50_extra_us']:.0f} us",
+                f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
+            )
+        )
+        rows.append(
+            (
+                f"  with --warm-spin {WARM_SPIN} (opt-in), {rate} Hz",
+                f"p50 {x['spin_p50']:.0f} us, p99 {x['spin_p99']:.0f} us: p99 x{x['spin_p99_ratio']:.2f}, "
+                f"p50 +{x['spin_p50_extra_us']:.0f} us",
                 f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
             )
         )

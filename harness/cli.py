@@ -209,7 +209,8 @@ def _add_bench_loop_parser(bench: Any) -> None:
         help="SITL + service over MAVLink: lockstep speed, latency against a bare echo, RSS, --help time",
         description="Flies Example 5 in lockstep with telemetry off and on (with a recorder) and with a "
         "bare-echo peer in the service's place (the floor), then the state-in -> command-out latency at 50 "
-        "and 20 Hz in realtime, the service and a bare-echo peer alternated; prints a table, writes "
+        "and 20 Hz in realtime, the service (as it comes, and with --warm-spin) and a bare-echo peer "
+        "alternated; prints a table, writes "
         "bench.json and bench.md.",
     )
     _add_out(b, "runs/bench-loop")

@@ -49,7 +49,7 @@ from auv_npc.service.supervisor import Supervisor
 from auv_npc.service.timesync import TimesyncEstimator
 from auv_npc.service.vehicle_commands import CommandSender
 from auv_npc.service.vehicle_link import VehicleLink
-from auv_npc.service.warmup import Cue, Rehearsal
+from auv_npc.service.warmup import Cue, Rehearsal, poll_until_readable
 
 MAX_WAIT_S = 0.1
 GC_YOUNG_THRESHOLD = 700  # CPython's own default threshold for generation 0
@@ -88,6 +88,7 @@ class ServiceLoop:
         compensate_age: bool = False,
         clock: Callable[[], float] = time.monotonic,
         warm_up: bool = True,
+        warm_spin: float = 0.0,
     ) -> None:
         self.link, self.sup, self.pilot, self.intake, self.events = link, supervisor, pilot, intake, events
         self.telemetry = telemetry
@@ -99,6 +100,7 @@ class ServiceLoop:
         self.stats = LoopStats()
         self.mission = MissionLink(pilot, link)
         self.rehearsal = Rehearsal(pilot) if warm_up else None
+        self.warm_spin = warm_spin
         self._stop_reason: str | None = None
 
     # ---- doing what the supervisor says --------------------------------------------------------------------
@@ -239,7 +241,7 @@ class ServiceLoop:
                         self.events.emit("warn", "mission_origin", planned.note)
                     self.execute(self.sup.on_mission(now, planned.problem), now)
                 self._commands_due(now)
-                wake = min(self.sup.next_deadline(), self.sender.next_deadline())
+                deadline = wake = min(self.sup.next_deadline(), self.sender.next_deadline())
                 rehearse_at = self.rehearsal.due_at() if self.rehearsal is not None else None
                 if rehearse_at is not None:
                     wake = min(wake, rehearse_at)
@@ -249,6 +251,9 @@ class ServiceLoop:
                     self._collect_garbage()  # after answering, never between a rehearsal and its state
                 elif rehearse_at is not None and self.clock() >= rehearse_at:
                     self.rehearsal.rehearse()  # type: ignore[union-attr]
+                    if self.warm_spin > 0.0:  # the state is ~1 ms away: wait for it awake
+                        until = min(self.clock() + self.warm_spin, deadline)
+                        poll_until_readable(self.link, until, self.clock)
         finally:
             gc.enable()
         return self.sup.exit_code if self.sup.exit_code is not None else 0

@@ -73,7 +73,15 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
     pilot = Pilot(controller_config, spec, profile, config.vehicle_sysid, config.full_scale)
     intake = StateIntake(limits)
     return ServiceLoop(
-        link, supervisor, pilot, intake, events, None, config.compensate_age, warm_up=config.warm_up
+        link,
+        supervisor,
+        pilot,
+        intake,
+        events,
+        None,
+        config.compensate_age,
+        warm_up=config.warm_up,
+        warm_spin=config.warm_spin,
     )
 
 

@@ -10,13 +10,21 @@ same code on the same sizes of data, off the critical path. The real pilot's ari
 
 The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
+
+After the rehearsal the loop would sleep in `select` until the state comes, and a sleeping core wakes slowly
+on a VM. `--warm-spin S` polls instead, for up to S: measured through the SITL at 50 Hz (5 pairs of runs,
+--warm-spin 0.002 against none) the state-in -> command-out p50 fell by 7 to 100 us (about 60 at the median
+pair), the pilot's own step hardly at all. Off by default: it costs up to S of CPU every period.
 """
 
 from __future__ import annotations
 
+import select
 import statistics
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from auv_npc.service.intake import Intake
 from auv_npc.service.pilot import Pilot
@@ -105,3 +113,12 @@ class Rehearsal:
         except Exception:  # a rehearsal must never reach the loop; the replica starts afresh
             self.failures += 1
             self._replica = None
+
+
+def poll_until_readable(source: Any, until: float, clock: Callable[[], float]) -> bool:
+    """Poll `source` (anything `select` takes) without sleeping until it is readable or `clock()` reaches
+    `until`; whether it became readable."""
+    while not select.select([source], [], [], 0.0)[0]:
+        if clock() >= until:
+            return False
+    return True

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import socket
 
 import pytest
 
@@ -12,7 +13,7 @@ from auv_npc.service.control import preset
 from auv_npc.service.intake import Intake, Verdict
 from auv_npc.service.missions import MissionSpec
 from auv_npc.service.pilot import Pilot
-from auv_npc.service.warmup import ArrivalClock, Cue, Rehearsal, WarmupTiming
+from auv_npc.service.warmup import ArrivalClock, Cue, Rehearsal, WarmupTiming, poll_until_readable
 
 TIMING = WarmupTiming(lead_s=0.001, min_period_s=0.005, window=4)
 
@@ -111,3 +112,25 @@ def test_nothing_to_rehearse_before_the_first_state() -> None:
     assert rehearsal.due_at() is None
     rehearsal.rehearse()
     assert rehearsal.rehearsals == 0
+
+
+def test_the_spin_ends_as_soon_as_the_state_is_there() -> None:
+    ticks = iter(range(1000))
+    a, b = socket.socketpair()
+    with a, b:
+        b.send(b"state")
+        assert poll_until_readable(a, until=10.0, clock=lambda: float(next(ticks)))
+        assert next(ticks) == 0  # readable at the first poll: the clock was never asked
+
+
+def test_the_spin_gives_up_at_its_limit_without_a_state() -> None:
+    now = [0.0]
+
+    def clock() -> float:
+        now[0] += 0.001
+        return now[0]
+
+    a, b = socket.socketpair()
+    with a, b:
+        assert not poll_until_readable(a, until=0.005, clock=clock)
+        assert now[0] == pytest.approx(0.005)  # polled until the limit, not a poll beyond it
