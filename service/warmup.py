@@ -12,9 +12,10 @@ The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is 
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
 
 After the rehearsal the loop would sleep in `select` until the state comes, and a sleeping core wakes slowly
-on a VM. `--warm-spin S` polls instead, for up to S: in five comparisons through the SITL at 50 Hz
-(--warm-spin 0.002 against none) the state-in -> command-out p50 fell by 7 to 99 us (62 at the median one),
-the pilot's own step hardly at all. Off by default: it costs up to S of CPU every period.
+on a VM. `--warm-spin S` polls instead, for up to S. In `bench loop`'s alternated pairs through the SITL
+(--warm-spin 0.002 against none, 50 and 20 Hz) the state-in -> command-out p50 fell in 5 of 6, by 4 to 88
+us, and rose by 40 us in one; the p99 did not improve, nor the pilot's own step. Off by default: it costs up
+to S of CPU every period.
 """
 
 from __future__ import annotations
