@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -74,38 +75,43 @@ class RejoinPath:
         if self.shape not in BLENDS:
             raise ValueError(f"rejoin shape must be one of {tuple(BLENDS)}, got {self.shape!r}")
 
-    def _offset_at_start(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    @functools.cached_property
+    def _start(self) -> tuple[float, tuple[float, float, float], tuple[float, float, float]]:
+        """The path's heading at t_start, e_0 and e_0_dot: fixed for the rejoin, so worked out once (the
+        sample runs on every state, inside the state -> command path)."""
         at = self.path.sample(self.t_start)
         x0, y0, p0 = self.start_pose
         e0 = (x0 - at.eta[0], y0 - at.eta[1], wrap_angle(p0 - at.eta[2]))
-        e0_dot = tuple(w - v for w, v in zip(self.start_velocity, at.eta_dot, strict=True))
-        return e0, e0_dot  # type: ignore[return-value]
+        w, v = self.start_velocity, at.eta_dot
+        return at.eta[2], e0, (w[0] - v[0], w[1] - v[1], w[2] - v[2])
 
     def sample(self, t: float) -> PathSample:
         tau = (t - self.t_start) / self.duration
         if tau >= 1.0:
             return self.path.sample(t)
-        e0, e0_dot = self._offset_at_start()
+        psi_start, e0, e0_dot = self._start
         s = t - self.t_start
         if tau < 0.0:  # coasting from the start pose, in the path's continuous heading
-            psi0 = self.path.sample(self.t_start).eta[2] + e0[2]
             x0, y0, _ = self.start_pose
-            pose = (x0, y0, psi0)
-            return PathSample(
-                eta=tuple(p + w * s for p, w in zip(pose, self.start_velocity, strict=True)),  # type: ignore[arg-type]
-                eta_dot=self.start_velocity,
-                eta_ddot=(0.0, 0.0, 0.0),
-            )
+            w = self.start_velocity
+            pose = (x0 + w[0] * s, y0 + w[1] * s, psi_start + e0[2] + w[2] * s)
+            return PathSample(eta=pose, eta_dot=w, eta_ddot=(0.0, 0.0, 0.0))
         base = self.path.sample(t)
         sigma, ds, dds = BLENDS[self.shape](tau)
         k1, k2 = ds / self.duration, dds / (self.duration * self.duration)
-        error = [a + b * s for a, b in zip(e0, e0_dot, strict=True)]
+        e, v, a = base.eta, base.eta_dot, base.eta_ddot
+        o = (e0[0] + e0_dot[0] * s, e0[1] + e0_dot[1] * s, e0[2] + e0_dot[2] * s)  # e(t) before the blend
+        od, k1x2 = e0_dot, 2.0 * k1
         return PathSample(
-            eta=tuple(e + sigma * o for e, o in zip(base.eta, error, strict=True)),  # type: ignore[arg-type]
-            eta_dot=tuple(
-                v + k1 * o + sigma * od for v, o, od in zip(base.eta_dot, error, e0_dot, strict=True)
-            ),  # type: ignore[arg-type]
-            eta_ddot=tuple(
-                a + k2 * o + 2.0 * k1 * od for a, o, od in zip(base.eta_ddot, error, e0_dot, strict=True)
-            ),  # type: ignore[arg-type]
+            eta=(e[0] + sigma * o[0], e[1] + sigma * o[1], e[2] + sigma * o[2]),
+            eta_dot=(
+                v[0] + k1 * o[0] + sigma * od[0],
+                v[1] + k1 * o[1] + sigma * od[1],
+                v[2] + k1 * o[2] + sigma * od[2],
+            ),
+            eta_ddot=(
+                a[0] + k2 * o[0] + k1x2 * od[0],
+                a[1] + k2 * o[1] + k1x2 * od[1],
+                a[2] + k2 * o[2] + k1x2 * od[2],
+            ),
         )

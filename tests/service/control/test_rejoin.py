@@ -2,7 +2,10 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from auv_npc.service.control.geometry import wrap_angle
 from auv_npc.service.control.reference import CirclePath
 from auv_npc.service.control.rejoin import BLENDS, RejoinPath
 
@@ -78,3 +81,52 @@ def test_bad_rejoins_are_refused() -> None:
         RejoinPath(CirclePath(), (0.0, 0.0, 0.0), 0.0, 0.0)
     with pytest.raises(ValueError, match="shape"):
         RejoinPath(CirclePath(), (0.0, 0.0, 0.0), 0.0, 1.0, "linear")
+
+
+def _closed_form(r: RejoinPath, t: float) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """The class docstring's definition, term by term in the order it is written there."""
+    at = r.path.sample(r.t_start)
+    x0, y0, p0 = r.start_pose
+    e0 = (x0 - at.eta[0], y0 - at.eta[1], wrap_angle(p0 - at.eta[2]))
+    e0_dot = tuple(w - v for w, v in zip(r.start_velocity, at.eta_dot, strict=True))
+    s, tau = t - r.t_start, (t - r.t_start) / r.duration
+    if tau >= 1.0:
+        d = r.path.sample(t)
+        return d.eta, d.eta_dot, d.eta_ddot
+    if tau < 0.0:
+        pose = (x0, y0, at.eta[2] + e0[2])
+        eta = tuple(p + w * s for p, w in zip(pose, r.start_velocity, strict=True))
+        return eta, r.start_velocity, (0.0, 0.0, 0.0)
+    d = r.path.sample(t)
+    sigma, ds, dds = BLENDS[r.shape](tau)
+    k1, k2 = ds / r.duration, dds / (r.duration * r.duration)
+    e = [a + b * s for a, b in zip(e0, e0_dot, strict=True)]
+    eta = tuple(p + sigma * o for p, o in zip(d.eta, e, strict=True))
+    eta_dot = tuple(v + k1 * o + sigma * od for v, o, od in zip(d.eta_dot, e, e0_dot, strict=True))
+    eta_ddot = tuple(a + k2 * o + 2.0 * k1 * od for a, o, od in zip(d.eta_ddot, e, e0_dot, strict=True))
+    return eta, eta_dot, eta_ddot
+
+
+_finite = st.floats(-50.0, 50.0, allow_nan=False)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    pose=st.tuples(_finite, _finite, st.floats(-10.0, 10.0)),
+    velocity=st.tuples(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-0.5, 0.5)),
+    t_start=st.floats(0.0, 100.0),
+    duration=st.floats(0.1, 60.0),
+    t=st.floats(-10.0, 200.0),
+    shape=st.sampled_from(sorted(BLENDS)),
+)
+def test_the_sample_is_the_definition_to_the_bit(
+    pose: tuple[float, float, float],
+    velocity: tuple[float, float, float],
+    t_start: float,
+    duration: float,
+    t: float,
+    shape: str,
+) -> None:
+    r = RejoinPath(CirclePath(), pose, t_start, duration, shape, velocity)
+    got = r.sample(t)
+    assert (got.eta, got.eta_dot, got.eta_ddot) == _closed_form(r, t)
