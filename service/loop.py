@@ -84,11 +84,12 @@ class ServiceLoop:
         pilot: Pilot,
         intake: StateIntake,
         events: EventLog,
-        telemetry: Telemetry | None = None,
-        compensate_age: bool = False,
+        telemetry: Telemetry | None,
+        *,
+        compensate_age: bool,
+        warm_up: bool,
+        warm_spin: float,
         clock: Callable[[], float] = time.monotonic,
-        warm_up: bool = True,
-        warm_spin: float = 0.0,
     ) -> None:
         self.link, self.sup, self.pilot, self.intake, self.events = link, supervisor, pilot, intake, events
         self.telemetry = telemetry

@@ -79,7 +79,7 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
         intake,
         events,
         None,
-        config.compensate_age,
+        compensate_age=config.compensate_age,
         warm_up=config.warm_up,
         warm_spin=config.warm_spin,
     )
