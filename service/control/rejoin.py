@@ -99,19 +99,19 @@ class RejoinPath:
         base = self.path.sample(t)
         sigma, ds, dds = BLENDS[self.shape](tau)
         k1, k2 = ds / self.duration, dds / (self.duration * self.duration)
-        e, v, a = base.eta, base.eta_dot, base.eta_ddot
-        o = (e0[0] + e0_dot[0] * s, e0[1] + e0_dot[1] * s, e0[2] + e0_dot[2] * s)  # e(t) before the blend
-        od, k1x2 = e0_dot, 2.0 * k1
+        d, d_dot, d_ddot = base.eta, base.eta_dot, base.eta_ddot  # eta_d and its derivatives
+        e = (e0[0] + e0_dot[0] * s, e0[1] + e0_dot[1] * s, e0[2] + e0_dot[2] * s)  # before the blend
+        k1x2 = 2.0 * k1
         return PathSample(
-            eta=(e[0] + sigma * o[0], e[1] + sigma * o[1], e[2] + sigma * o[2]),
+            eta=(d[0] + sigma * e[0], d[1] + sigma * e[1], d[2] + sigma * e[2]),
             eta_dot=(
-                v[0] + k1 * o[0] + sigma * od[0],
-                v[1] + k1 * o[1] + sigma * od[1],
-                v[2] + k1 * o[2] + sigma * od[2],
+                d_dot[0] + k1 * e[0] + sigma * e0_dot[0],
+                d_dot[1] + k1 * e[1] + sigma * e0_dot[1],
+                d_dot[2] + k1 * e[2] + sigma * e0_dot[2],
             ),
             eta_ddot=(
-                a[0] + k2 * o[0] + k1x2 * od[0],
-                a[1] + k2 * o[1] + k1x2 * od[1],
-                a[2] + k2 * o[2] + k1x2 * od[2],
+                d_ddot[0] + k2 * e[0] + k1x2 * e0_dot[0],
+                d_ddot[1] + k2 * e[1] + k1x2 * e0_dot[1],
+                d_ddot[2] + k2 * e[2] + k1x2 * e0_dot[2],
             ),
         )
