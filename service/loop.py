@@ -252,9 +252,10 @@ class ServiceLoop:
                     self._collect_garbage()  # after answering, never between a rehearsal and its state
                 elif rehearse_at is not None and self.clock() >= rehearse_at:
                     self.rehearsal.rehearse()  # type: ignore[union-attr]
-                    if self.warm_spin > 0.0:  # the state is ~1 ms away: wait for it awake
-                        until = min(self.clock() + self.warm_spin, deadline)
-                        poll_until_readable(self.link, until, self.clock)
+                    until = min(self.clock() + self.warm_spin, deadline)  # --warm-spin: wait for it awake
+                    if self.warm_spin > 0.0 and poll_until_readable(self.link, until, self.clock):
+                        self._receive()  # at once, as when select wakes us: the state is timed from here
+                        self._collect_garbage()
         finally:
             gc.enable()
         return self.sup.exit_code if self.sup.exit_code is not None else 0
