@@ -13,8 +13,8 @@ come back to back (lockstep, far faster than real time) nothing is rehearsed.
 
 After the rehearsal the loop would sleep in `select` until the state comes, and a sleeping core wakes slowly
 on a VM. `--warm-spin S` polls instead, for up to S. In `bench loop`'s alternated pairs through the SITL
-(--warm-spin 0.002 against none, 50 and 20 Hz, three benchmarks) the state-in -> command-out p50 was lower
-in 15 of 18; the p99 did not move consistently, nor the pilot's own step. Off by default: it costs up to S
+(--warm-spin 0.002 against none, 50 and 20 Hz, five benchmarks) the state-in -> command-out p50 was lower
+in 24 of 30; the p99 did not move consistently, nor the pilot's own step. Off by default: it costs up to S
 of CPU every period.
 """
 
