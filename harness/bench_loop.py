@@ -1,8 +1,8 @@
 """`auv-npc bench loop`: lockstep speed (telemetry off, and on with a recorder keeping every message, each
 beside the SITL with a bare-echo peer: the floor the machine allows at the time), the state-in -> command-out
 latency in realtime against the bare-echo peer measured beside it (the service as it comes, and with the
-opt-in --warm-spin), the service's RSS, and the time
-`auv-npc --help` takes. Runs are alternated and repeated; medians are the figures."""
+opt-in --warm-spin), the service's RSS, and the time `auv-npc --help` takes. Runs are alternated and
+repeated; medians are the figures."""
 
 from __future__ import annotations
 

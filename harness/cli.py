@@ -210,8 +210,7 @@ def _add_bench_loop_parser(bench: Any) -> None:
         description="Flies Example 5 in lockstep with telemetry off and on (with a recorder) and with a "
         "bare-echo peer in the service's place (the floor), then the state-in -> command-out latency at 50 "
         "and 20 Hz in realtime, the service (as it comes, and with --warm-spin) and a bare-echo peer "
-        "alternated; prints a table, writes "
-        "bench.json and bench.md.",
+        "alternated; prints a table, writes bench.json and bench.md.",
     )
     _add_out(b, "runs/bench-loop")
     b.add_argument(

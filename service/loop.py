@@ -246,16 +246,15 @@ class ServiceLoop:
                 rehearse_at = self.rehearsal.due_at() if self.rehearsal is not None else None
                 if rehearse_at is not None:
                     wake = min(wake, rehearse_at)
-                ready, _, _ = select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))
+                ready = bool(select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))[0])
+                if not ready and rehearse_at is not None and self.clock() >= rehearse_at:
+                    self.rehearsal.rehearse()  # type: ignore[union-attr]
+                    if self.warm_spin > 0.0:  # wait for the state awake, and take it at once when it comes
+                        until = min(self.clock() + self.warm_spin, deadline)
+                        ready = poll_until_readable(self.link, until, self.clock)
                 if ready:
                     self._receive()
                     self._collect_garbage()  # after answering, never between a rehearsal and its state
-                elif rehearse_at is not None and self.clock() >= rehearse_at:
-                    self.rehearsal.rehearse()  # type: ignore[union-attr]
-                    until = min(self.clock() + self.warm_spin, deadline)  # --warm-spin: wait for it awake
-                    if self.warm_spin > 0.0 and poll_until_readable(self.link, until, self.clock):
-                        self._receive()  # at once, as when select wakes us: the state is timed from here
-                        self._collect_garbage()
         finally:
             gc.enable()
         return self.sup.exit_code if self.sup.exit_code is not None else 0
