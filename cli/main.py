@@ -26,6 +26,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     from auv_npc.harness import cli as harness_cli
     from auv_npc.service import cli as service_cli
+    from auv_npc.service.aot import cli as kernels_cli
     from auv_npc.shore import cli as shore_cli
     from auv_npc.sitl import cli as sitl_cli
 
@@ -37,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     harness_cli.add_parsers(sub)
     sitl_cli.add_parser(sub)
     service_cli.add_parser(sub).set_defaults(handler=_serve)
+    kernels_cli.add_parser(sub)
     shore_cli.add_parsers(sub)
     return parser
 

@@ -11,6 +11,7 @@ import math
 import resource
 import select
 import signal
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -22,6 +23,7 @@ from auv_npc.protocol.command import neutral
 from auv_npc.protocol.messages import CommandAck
 from auv_npc.protocol.vehicle_commands import arm, result_name
 from auv_npc.protocol.vehicle_profile import load_profile
+from auv_npc.service.aot.compiled import in_use as kernels_in_use
 from auv_npc.service.control import preset
 from auv_npc.service.control.reference import PathSample
 from auv_npc.service.events import EventLog
@@ -103,6 +105,7 @@ def serve(config: ServiceConfig, events: EventLog) -> int:
         preset=config.preset,
         delay_s=cfg.delay,
         rate_hz=config.rate_hz,
+        kernels=kernels_in_use(),
     )
     spill = _trace_spill(events)
     loop.stats.trace = Trace(spill)
@@ -220,6 +223,8 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "latency_us_p99": float(np.percentile(lat, 99)) if lat else None,
             "latency_us_max": float(max(lat)) if lat else None,
             "peak_rss_mb": peak_rss_mb(),
+            "kernels": kernels_in_use(),
+            "numba_loaded": "numba" in sys.modules,
             "events": dict(loop.events.counts),
             "telemetry_published": getattr(telemetry, "published", None),
             "telemetry_dropped": getattr(telemetry, "dropped", None),

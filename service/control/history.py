@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from auv_npc.service.aot.compiled import compiled
 
 Command = tuple[float, float, float]
 NEUTRAL: Command = (0.0, 0.0, 0.0)
@@ -17,7 +18,7 @@ _EPS = 1e-9
 _CAPACITY = 256
 
 
-@njit(cache=True)
+@compiled
 def _segments(
     active_from: np.ndarray, sent: np.ndarray, start: float, end: float, max_step: float
 ) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
@@ -48,7 +49,7 @@ def _segments(
     return commands, durations
 
 
-@njit(cache=True)
+@compiled
 def _last_at_or_before(times: np.ndarray, lo: int, hi: int, t: float) -> int:  # pragma: no cover - compiled
     """The last index i in [lo, hi) with times[i] <= t (bisection); lo - 1 if there is none."""
     a, b = lo, hi

@@ -17,14 +17,14 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
 
+from auv_npc.service.aot.compiled import compiled
 from auv_npc.service.control.model import Xi
 
 _ZERO_OFFSETS = np.zeros((3, 3))
 
 
-@njit(cache=True)
+@compiled
 def _accel(
     w: np.ndarray,
     b: np.ndarray,
@@ -87,7 +87,7 @@ def _accel(
     )
 
 
-@njit(cache=True)
+@compiled
 def _rk4(
     w: np.ndarray,
     b: np.ndarray,
@@ -136,7 +136,7 @@ def _rk4(
     return out
 
 
-@njit(cache=True)
+@compiled
 def _phi(k: float, xi: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     """Phi(z) = 1 / (1 + exp(-a z)) = 0.5 + 0.5 tanh(a z / 2) elementwise, n = 6."""
     out = np.empty(6)

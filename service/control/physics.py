@@ -19,15 +19,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from auv_npc.service.aot.compiled import compiled
 from auv_npc.service.control.config import Damping
 from auv_npc.service.estimation.kalman import fuse
 
 N_FEATURES = 10
 
 
-@njit(cache=True)
+@compiled
 def features(u: float, v: float, r: float) -> np.ndarray:  # pragma: no cover - compiled
     """phi(nu) = (1, u, v, r, |u| u, |v| v, u r, v r, u v, |r| r)."""
     out = np.empty(N_FEATURES)
@@ -61,7 +61,7 @@ def coriolis_terms(inertia: tuple[float, float, float]) -> np.ndarray:
     return theta
 
 
-@njit(cache=True)
+@compiled
 def _nu_dot(
     th: np.ndarray,
     gim: np.ndarray,
@@ -90,7 +90,7 @@ def _nu_dot(
     return du + gim[0] * wx + dist[0], dv + gim[1] * wy + dist[1], dr + gim[2] * wn + dist[2]
 
 
-@njit(cache=True)
+@compiled
 def rollout(
     theta: np.ndarray,
     gim: np.ndarray,
@@ -146,7 +146,7 @@ def rollout(
     out[6], out[7], out[8] = wx, wy, wn
 
 
-@njit(cache=True)
+@compiled
 def earth_drift(
     theta: np.ndarray, gim: np.ndarray, dist: np.ndarray, s: np.ndarray
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -161,7 +161,7 @@ def earth_drift(
     return c * du - sn * dv - s[5] * vy, sn * du + c * dv + s[5] * vx, dr
 
 
-@njit(cache=True)
+@compiled
 def velocity_jacobian(theta: np.ndarray, s: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
     """d nu_dot / d nu of the model at the state s, into out (3 x 3): for the estimator's covariance."""
     u, v, r = s[3], s[4], s[5]
@@ -172,7 +172,7 @@ def velocity_jacobian(theta: np.ndarray, s: np.ndarray, out: np.ndarray) -> None
         out[i, 2] = t[3] + u * t[6] + v * t[7] + 2.0 * abs(r) * t[9]
 
 
-@njit(cache=True)
+@compiled
 def observe_disturbance(
     dist: np.ndarray, correction: np.ndarray, h: float, bandwidth: float, bound: float
 ) -> None:  # pragma: no cover - compiled
@@ -187,7 +187,7 @@ def observe_disturbance(
         dist[i] = min(max(dist[i] + gain * correction[i], -bound), bound)
 
 
-@njit(cache=True)
+@compiled
 def observe(
     theta: np.ndarray,
     gim: np.ndarray,

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from auv_npc.service.aot.compiled import compiled
 from auv_npc.service.control.physics import N_FEATURES, features
 from auv_npc.service.control.timing import wrench_under_each
 
@@ -18,7 +18,7 @@ N_PARAMS = N_FEATURES + 1  # the drift features and the input gain
 SWITCH_MARGIN = 0.8  # another lag hypothesis takes over when its error score is this much smaller
 
 
-@njit(cache=True)
+@compiled
 def rls_step(
     vartheta: np.ndarray,
     p: np.ndarray,
@@ -65,7 +65,7 @@ def rls_step(
             th[j] = min(max(th[j], bounds[i, j, 0]), bounds[i, j, 1])
 
 
-@njit(cache=True)
+@compiled
 def filtered_signals(
     filters: np.ndarray,
     slow: np.ndarray,
@@ -102,7 +102,7 @@ def filtered_signals(
     return signals
 
 
-@njit(cache=True)
+@compiled
 def advance_bank(
     vartheta: np.ndarray,
     p: np.ndarray,
@@ -149,7 +149,7 @@ def advance_bank(
     return errors
 
 
-@njit(cache=True)
+@compiled
 def choose_hypothesis(
     score: np.ndarray, best: int, margin: float, vartheta: np.ndarray, wrench: np.ndarray, im: np.ndarray
 ) -> tuple[int, np.ndarray, np.ndarray, float]:  # pragma: no cover - compiled

@@ -11,12 +11,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from auv_npc.service.aot.compiled import compiled
 from auv_npc.service.control.history import _segments
 
 
-@njit(cache=True)
+@compiled
 def _lag_through(
     w: np.ndarray, lag: float, commands: np.ndarray, durations: np.ndarray, mean: np.ndarray
 ) -> None:  # pragma: no cover - compiled
@@ -40,7 +40,7 @@ def _lag_through(
             mean[i] /= total
 
 
-@njit(cache=True)
+@compiled
 def wrench_under_each(
     active_from: np.ndarray,
     sent: np.ndarray,

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from auv_npc.service.aot.compiled import compiled
 from auv_npc.service.estimation.config import EstimatorConfig
 from auv_npc.service.estimation.linalg import matmul
 
@@ -37,7 +37,7 @@ class Estimate:
     innovation_std: Vector6 | None  # sqrt(diag S), S = P_prior + R
 
 
-@njit(cache=True)
+@compiled
 def _jacobian(x: np.ndarray, a_vv: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     """A = d x_dot / d x: kinematics d(R nu)/d(psi, nu), and the model's velocity block a_vv."""
     c, s = math.cos(x[2]), math.sin(x[2])
@@ -50,7 +50,7 @@ def _jacobian(x: np.ndarray, a_vv: np.ndarray) -> np.ndarray:  # pragma: no cove
     return a
 
 
-@njit(cache=True)
+@compiled
 def _propagate(
     x: np.ndarray, p: np.ndarray, a_vv: np.ndarray, qc: np.ndarray, dt: float
 ) -> np.ndarray:  # pragma: no cover - compiled
@@ -65,7 +65,7 @@ def _propagate(
     return 0.5 * (out + out.T)
 
 
-@njit(cache=True)
+@compiled
 def _update(
     x_prior: np.ndarray, p_prior: np.ndarray, z: np.ndarray, r: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover - compiled
@@ -121,7 +121,7 @@ def _update(
     return x, p, y, s_diag
 
 
-@njit(cache=True)
+@compiled
 def fuse(
     x: np.ndarray,
     p: np.ndarray,
@@ -149,7 +149,7 @@ def fuse(
         out[3, i] = math.sqrt(s_diag[i])
 
 
-@njit(cache=True)
+@compiled
 def _coast(
     x: np.ndarray,
     p: np.ndarray,

@@ -6,10 +6,11 @@ At the sizes here (6 x 6, 10 x 10) plain loops are as fast as BLAS would be.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from auv_npc.service.aot.compiled import compiled
 
 
-@njit(cache=True)
+@compiled
 def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     n, m, p = a.shape[0], a.shape[1], b.shape[1]
     out = np.zeros((n, p))
@@ -22,7 +23,7 @@ def matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover - co
     return out
 
 
-@njit(cache=True)
+@compiled
 def matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     n, m = a.shape
     out = np.zeros(n)
@@ -34,7 +35,7 @@ def matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:  # pragma: no cover - co
     return out
 
 
-@njit(cache=True)
+@compiled
 def dot(x: np.ndarray, y: np.ndarray) -> float:  # pragma: no cover - compiled
     acc = 0.0
     for i in range(x.shape[0]):
