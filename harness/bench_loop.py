@@ -1,8 +1,10 @@
-"""`auv-npc bench loop`: lockstep speed (telemetry off, and on with a recorder keeping every message, each
-beside the SITL with a bare-echo peer: the floor the machine allows at the time), the state-in -> command-out
-latency in realtime against the bare-echo peer measured beside it (the service as it comes, and with the
-opt-in --warm-spin), the service's RSS, and the time `auv-npc --help` takes. Runs are alternated and
-repeated; medians are the figures."""
+"""`auv-npc bench loop`: lockstep speed (telemetry off, on with a recorder keeping every message, and off
+with the kernels built ahead of time, each beside the SITL with a bare-echo peer: the floor the machine
+allows at the time), the state-in -> command-out latency in realtime against the bare-echo peer measured
+beside it (the service as it comes, with the opt-in --warm-spin, and with its kernels built ahead of time),
+the service's RSS with numba's JIT and with the build, and the time `auv-npc --help` takes. Runs are
+alternated and repeated; medians are the figures. The service as it comes never sees a build of the user's:
+its kernels directory is an empty one."""
 
 from __future__ import annotations
 
@@ -33,7 +35,12 @@ MISSION = "400"
 LOCKSTEP_RATE = "20"  # Hz: the service's default, given to the service and to the echo alike
 ECHO_LOCKSTEP_TIMEOUT_S = 120.0
 ECHO = [sys.executable, "-m", "auv_npc.harness.echo_peer"]
-VARIANTS = {  # alternated in this order in every repeat
+LOCKSTEP_VARIANTS = {  # alternated in this order in every repeat, then the bare echo
+    "off": "telemetry off",
+    "on": "telemetry on, a recorder",
+    "aot": "kernels built ahead of time, telemetry off",
+}
+VARIANTS = {  # realtime: alternated in this order in every repeat
     "service": "the service",
     "spin": f"the service with --warm-spin {WARM_SPIN}",
     "aot": "the service, its kernels built ahead of time",
@@ -152,7 +159,7 @@ def _help_time() -> float:
 
 def run_bench_loop(args: argparse.Namespace) -> int:
     out, repeats, seconds = Path(args.out), args.repeats, args.realtime_seconds
-    steps = 3 * repeats + 2 * len(VARIANTS) * repeats + 3
+    steps = 4 * repeats + 2 * len(VARIANTS) * repeats + 3
     n = 0
 
     def step(what: str) -> None:
@@ -165,11 +172,12 @@ def run_bench_loop(args: argparse.Namespace) -> int:
     not_built = _build_kernels(built)
     if not_built:
         print(f"  not built ({not_built}): those runs use numba's JIT and their rows say so", flush=True)
-    lock: dict[str, list[dict[str, object]]] = {"off": [], "on": [], "echo": []}
+    lock: dict[str, list[dict[str, object]]] = {"off": [], "on": [], "aot": [], "echo": []}
     for i in range(repeats):
-        for mode in ("off", "on"):
-            step(f"lockstep Example 5, {MISSION} s, telemetry {'on, a recorder' if mode == 'on' else 'off'}")
-            lock[mode].append(_lockstep(out / f"lockstep-{mode}-{i + 1}", mode == "on", jit))
+        for mode, what in LOCKSTEP_VARIANTS.items():
+            step(f"lockstep Example 5, {MISSION} s, {what}")
+            where = out / f"lockstep-{mode}-{i + 1}"
+            lock[mode].append(_lockstep(where, mode == "on", built if mode == "aot" else jit))
         step(f"lockstep Example 5, {MISSION} s: the bare-echo peer")
         lock["echo"].append(_echo_lockstep(out / f"lockstep-echo-{i + 1}"))
     latency: dict[str, dict[str, list[dict[str, object]]]] = {}

@@ -16,7 +16,7 @@ def _median(runs: list[dict], key: str) -> float:
 
 def summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
     result: dict[str, object] = {"lockstep": lock, "realtime": latency, "help_s": help_s}
-    for mode in ("off", "on", "echo"):
+    for mode in ("off", "on", "aot", "echo"):
         result[f"lockstep_speed_x_{mode}"] = _median(lock[mode], "speed_x")
     result["lockstep_recorded_all"] = all(r["recorded"] == r["published"] for r in lock["on"])
     for rate, runs in latency.items():
@@ -66,6 +66,11 @@ def rows(r: dict) -> list[tuple[str, str, str]]:
             f"{_runs(lock['on'])}); recorded = published: "
             f"{r['lockstep_recorded_all']}",
             f">= {TARGET_SPEED_ON:.0f}x, every message",
+        ),
+        (
+            "  telemetry off, kernels built ahead of time",
+            f"median {r['lockstep_speed_x_aot']:.0f}x (runs {_runs(lock['aot'])})",
+            f">= {TARGET_SPEED_OFF:.0f}x",
         ),
         (
             "  the floor: the SITL with the bare echo",

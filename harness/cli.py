@@ -207,10 +207,11 @@ def _add_bench_loop_parser(bench: Any) -> None:
     b = bench.add_parser(
         "loop",
         help="SITL + service over MAVLink: lockstep speed, latency against a bare echo, RSS, --help time",
-        description="Flies Example 5 in lockstep with telemetry off and on (with a recorder) and with a "
-        "bare-echo peer in the service's place (the floor), then the state-in -> command-out latency at 50 "
-        "and 20 Hz in realtime, the service (as it comes, and with --warm-spin) and a bare-echo peer "
-        "alternated; prints a table, writes bench.json and bench.md.",
+        description="Builds the kernels ahead of time (into --out), flies Example 5 in lockstep with "
+        "telemetry off, on (with a recorder), and off with the build, and with a bare-echo peer in the "
+        "service's place (the floor), then the state-in -> command-out latency at 50 and 20 Hz in realtime, "
+        "the service (as it comes, with --warm-spin, with the build) and a bare-echo peer alternated; "
+        "prints a table, writes bench.json and bench.md.",
     )
     _add_out(b, "runs/bench-loop")
     b.add_argument(

@@ -105,4 +105,11 @@ def test_pip_install_puts_one_auv_npc_namespace_and_no_bare_room_in_site_package
     tops = {p.name for p in site.iterdir()}
     assert not tops & set(ROOMS), sorted(tops & set(ROOMS))
     assert {"run.py", "settings.py"} <= {p.name for p in (site / "auv_npc" / "service").iterdir()}
+    missing = [
+        str(init.relative_to(ROOT))
+        for room in ROOMS
+        for init in (ROOT / room).rglob("__init__.py")
+        if "__pycache__" not in init.parts and not (site / "auv_npc" / init.relative_to(ROOT)).is_file()
+    ]
+    assert not missing, f"packages the install lacks: {missing}"
     assert (site / "auv_npc" / "protocol" / "profiles" / "bluerov2-heavy.toml").is_file()

@@ -17,6 +17,7 @@ import hashlib
 import importlib.machinery
 import importlib.util
 import os
+import platform
 import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -56,20 +57,32 @@ def _source_of(module: str) -> bytes:
     return _PACKAGE_ROOT.joinpath(*module.split(".")[1:]).with_suffix(".py").read_bytes()
 
 
-def key_of(numpy_version: str, sources: Iterable[tuple[str, bytes]]) -> str:
-    """The build's name for these (module, source) pairs and numpy's version (it links against its C API)."""
-    digest = hashlib.sha256(numpy_version.encode())
+def key_of(machine: str, sources: Iterable[tuple[str, bytes]]) -> str:
+    """The build's name for these (module, source) pairs on this machine (`machine_identity`)."""
+    digest = hashlib.sha256(machine.encode())
     for module, text in sources:
         digest.update(f"{module}\0{len(text)}\0".encode() + text)  # lengths: no two splits hash alike
     return digest.hexdigest()[:16]
 
 
+def machine_identity() -> str:
+    """numpy's version (the build links against its C API) and the CPU's architecture and feature flags (it
+    is compiled for this CPU: a cache directory moved to another computer must not run it there)."""
+    flags = ""
+    try:
+        with open("/proc/cpuinfo") as cpuinfo:
+            flags = next((line for line in cpuinfo if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        pass  # not Linux: the architecture alone
+    return f"numpy {np.__version__} {platform.machine()} {flags.strip()}"
+
+
 @functools.cache
 def sources_key() -> str:
-    """The key of every kernel module's source, this file's and the builder's: any change, and an old build
-    no longer matches."""
+    """The key of every kernel module's source, this file's and the builder's, on this machine: any change,
+    and an old build no longer matches."""
     modules = (*KERNEL_MODULES, __name__, "auv_npc.service.aot.build")
-    return key_of(np.__version__, ((m, _source_of(m)) for m in modules))
+    return key_of(machine_identity(), ((m, _source_of(m)) for m in modules))
 
 
 def module_name(key: str) -> str:

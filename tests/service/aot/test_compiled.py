@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -17,6 +18,7 @@ from auv_npc.service.aot.compiled import (
     export_name,
     kernels_dir,
     key_of,
+    machine_identity,
     sources_key,
 )
 
@@ -34,11 +36,12 @@ def test_the_directory_is_the_variable_then_the_xdg_cache_then_home(monkeypatch:
     assert kernels_dir() == Path("/home/pilot/.cache/auv-npc/kernels")
 
 
-def test_any_change_to_a_source_or_to_numpy_changes_the_key() -> None:
+def test_any_change_to_a_source_or_to_the_machine_changes_the_key() -> None:
     sources = [("a", b"def f(): return 1\n"), ("b", b"x = 2\n")]
     key = key_of("2.1.0", sources)
     assert key_of("2.1.0", list(sources)) == key
     assert key_of("2.2.0", sources) != key
+    assert "numpy" in machine_identity() and platform.machine() in machine_identity()
     assert key_of("2.1.0", [("a", b"def f(): return 2\n"), sources[1]]) != key
     assert key_of("2.1.0", [("a", sources[0][1] + sources[1][0].encode()), ("", sources[1][1])]) != key
 

@@ -1,0 +1,49 @@
+"""`bench loop`'s figures from its runs: medians, ratios to the echo beside them, and rows that say when the
+kernels could not be built (those runs then had the JIT) instead of passing them off as the build's."""
+
+from __future__ import annotations
+
+from auv_npc.harness.bench_loop_table import rows, summarise
+
+
+def _lat(p50: float, p99: float, rss: float = 160.0, numba: bool = True) -> dict[str, object]:
+    return {"p50": p50, "p99": p99, "rss_mb": rss, "numba_loaded": numba}
+
+
+def _fixture() -> tuple[dict, dict]:
+    lock = {
+        "off": [{"speed_x": x, "missed": 0} for x in (200.0, 250.0, 300.0)],
+        "on": [{"speed_x": x, "missed": 0, "recorded": 5, "published": 5} for x in (150.0, 160.0, 170.0)],
+        "aot": [{"speed_x": x, "missed": 0} for x in (240.0, 260.0, 280.0)],
+        "echo": [{"speed_x": x, "missed": 0} for x in (330.0, 340.0, 350.0)],
+    }
+    runs = {
+        "service": [_lat(400, 800), _lat(450, 900), _lat(500, 1000)],
+        "spin": [_lat(380, 700), _lat(400, 750), _lat(420, 800)],
+        "aot": [_lat(390, 780, 50.0, False), _lat(410, 820, 51.0, False), _lat(430, 860, 49.0, False)],
+        "echo": [_lat(250, 400), _lat(300, 450), _lat(350, 500)],
+    }
+    return lock, {"50": runs, "20": runs}
+
+
+def test_medians_and_ratios_to_the_echo_beside_them() -> None:
+    lock, latency = _fixture()
+    r = summarise(lock, latency, 0.15)
+    assert r["lockstep_speed_x_aot"] == 260.0 and r["lockstep_speed_x_echo"] == 340.0
+    x = r["rt50"]
+    assert x["aot_p50_extra_us"] == 410 - 300 and x["aot_p99_ratio"] == 820 / 450
+    assert x["p99_ratio"] == 900 / 450 and x["p50_extra_us"] == 150
+    assert r["service_peak_rss_mb"] == 160.0 and r["service_peak_rss_mb_aot"] == 51.0
+    assert r["aot_numba_loaded"] is False
+
+
+def test_rows_show_the_build_or_why_there_is_none() -> None:
+    lock, latency = _fixture()
+    r = summarise(lock, latency, 0.15) | {"service_peak_rss_mb_interpreted": 105.0, "kernels_not_built": None}
+    built = "kernels built ahead of time (auv-npc kernels build)"
+    table = {name.strip(): value for name, value, _ in rows(r)}
+    assert table[built] == "51 MB (numba loaded: False)"
+    assert table["telemetry off, kernels built ahead of time"].startswith("median 260x")
+    r["kernels_not_built"] = "auv-npc: error: the C compiler failed"
+    table = {name.strip(): value for name, value, _ in rows(r)}
+    assert table[built].startswith("not built (auv-npc: error")
