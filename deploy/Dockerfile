@@ -15,9 +15,9 @@ COPY cli ./cli
 RUN pip install --no-cache-dir .
 # numba caches the compiled predictor here (site-packages is read-only for the user below)
 ENV NUMBA_CACHE_DIR=/tmp/numba-cache
-# No `auv-npc kernels build` baked in: the slim image has no C compiler, and a build is for the CPU it is made
-# on, not the one the image runs on. To have the lean service (~50 MB, no numba), run the build in the
-# running container with a compiler, into a volume: -e AUV_NPC_KERNELS_DIR=/kernels -v kernels:/kernels
+# No `auv-npc kernels build` here: the slim image has no C compiler, and a build is keyed to the CPU flags of
+# the machine it is made on. The container flies on numba's JIT (~160 MB resident); the lean service (~50 MB,
+# no numba) is the venv install with deploy/auv-npc.service, which builds on the vehicle's own computer.
 USER nobody
 ENTRYPOINT ["auv-npc"]
 CMD ["serve", "--config", "/etc/auv-npc/serve.toml"]

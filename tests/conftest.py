@@ -3,9 +3,13 @@ their own): a build left in ~/.cache must not change what the other tests exerci
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 
 from auv_npc.service.aot.compiled import DIR_VARIABLE
 
-os.environ[DIR_VARIABLE] = tempfile.mkdtemp(prefix="auv-npc-no-kernels-")
+_EMPTY = tempfile.mkdtemp(prefix="auv-npc-no-kernels-")
+atexit.register(shutil.rmtree, _EMPTY, ignore_errors=True)
+os.environ[DIR_VARIABLE] = _EMPTY  # inherited by every process the tests start

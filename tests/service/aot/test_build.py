@@ -33,14 +33,17 @@ def built(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return kernels
 
 
-def test_build_then_status_then_build_again_does_nothing(built: Path) -> None:
+def test_build_then_status_then_build_again_does_nothing(built: Path, tmp_path: Path) -> None:
     (so,) = built.iterdir()
     status = _cli("kernels", "status", kernels=built)
     assert status.stdout.strip() == f"kernels: built ahead of time, {so}"
     again = _cli("kernels", "build", kernels=built)
-    assert again.returncode == 0 and "already built for these sources" in again.stdout
+    assert again.returncode == 0 and "already built for this service" in again.stdout
     assert list(built.iterdir()) == [so]
-    assert "numba's JIT" in _cli("kernels", "status", kernels=built.parent / "nowhere").stdout
+    assert "no build at" in _cli("kernels", "status", kernels=tmp_path / "nowhere").stdout
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / so.name).write_bytes(b"half a build")
+    assert "does not load" in _cli("kernels", "status", kernels=tmp_path / "broken").stdout
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ import pytest
 from auv_npc.service.aot.compiled import (
     DIR_VARIABLE,
     KERNEL_MODULES,
+    _interpreted,
     built_path,
     export_name,
     kernels_dir,
@@ -41,7 +42,8 @@ def test_any_change_to_a_source_or_to_the_machine_changes_the_key() -> None:
     key = key_of("2.1.0", sources)
     assert key_of("2.1.0", list(sources)) == key
     assert key_of("2.2.0", sources) != key
-    assert "numpy" in machine_identity() and platform.machine() in machine_identity()
+    machine = machine_identity()
+    assert all(name in machine for name in ("numpy", "numba", "llvmlite", platform.machine()))
     assert key_of("2.1.0", [("a", b"def f(): return 2\n"), sources[1]]) != key
     assert key_of("2.1.0", [("a", sources[0][1] + sources[1][0].encode()), ("", sources[1][1])]) != key
 
@@ -86,6 +88,15 @@ def test_a_build_that_does_not_load_is_named_and_the_jit_flies(tmp_path: Path) -
     assert done.stdout.strip() == "numba-jit"
     (line,) = done.stderr.strip().splitlines()
     assert "do not load" in line and "numba's JIT" in line
+
+
+def test_a_kernel_left_out_of_a_build_runs_as_python_and_counts_its_calls() -> None:
+    def add(a: float, b: float) -> float:
+        return a + b
+
+    run = _interpreted(add)
+    assert run(1.0, 2.0) == 3.0 and run(0.5, 0.25) == 0.75
+    assert run.interpreted_calls == 2 and run.__name__ == "add"  # type: ignore[attr-defined]
 
 
 def test_without_a_build_the_kernels_are_numba_dispatchers() -> None:
