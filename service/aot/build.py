@@ -107,6 +107,10 @@ def build(directory: Path, say: Callable[[str], None]) -> Path:
         say(f"{target.name} does not load: building it again")
     if not (shutil.which("cc") or shutil.which("gcc")):
         raise BuildError("no C compiler (cc or gcc) on PATH: the service flies on numba's JIT")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)  # before the work: a directory we cannot write fails now
+    except OSError as exc:
+        raise BuildError(f"cannot make the kernels directory {directory}: {exc}") from None
     say("exercising the kernels as the service's warm-up does (numba's JIT)")
     exercise()
     found = exports()
@@ -115,7 +119,6 @@ def build(directory: Path, say: Callable[[str], None]) -> Path:
     left = ", ".join(found.left) or "none"
     say(f"compiling {len(found.compiled)} kernels ahead of time (~15 s); left as Python: {left}")
     try:
-        directory.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=directory, prefix=".building-") as scratch:
             made = _compile(found, key, Path(scratch))
             say("checking it: the controller on the build in a child process against the JIT here")
