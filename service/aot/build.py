@@ -152,16 +152,20 @@ def _check(scratch: Path, expected: str) -> None:
     """Fly `flight_digest` on the build in `scratch` in a child process: it must load, run without numba,
     call no kernel as Python, and answer with the JIT's very floats."""
     env = {**os.environ, DIR_VARIABLE: str(scratch)}
-    done = subprocess.run(
-        [sys.executable, "-m", "auv_npc.service.aot.build"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=CHECK_TIMEOUT_S,
-    )
-    if done.returncode != 0:
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "auv_npc.service.aot.build"],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=CHECK_TIMEOUT_S,
+        )
+    except subprocess.TimeoutExpired:
+        raise BuildError(f"the build's check took over {CHECK_TIMEOUT_S:.0f} s: not installed") from None
+    lines = done.stdout.strip().splitlines()
+    if done.returncode != 0 or not lines:
         raise BuildError(f"the build's check exited with {done.returncode}: {done.stderr.strip()[-300:]}")
-    answer = json.loads(done.stdout.strip().splitlines()[-1])
+    answer = json.loads(lines[-1])
     if not str(answer["kernels"]).startswith("ahead-of-time") or answer["numba_loaded"]:
         raise BuildError(f"the build's check did not run on the build: {answer}")
     if answer["interpreted"]:
