@@ -159,7 +159,7 @@ def _help_time() -> float:
 
 def run_bench_loop(args: argparse.Namespace) -> int:
     out, repeats, seconds = Path(args.out), args.repeats, args.realtime_seconds
-    steps = 4 * repeats + 2 * len(VARIANTS) * repeats + 3
+    steps = (len(LOCKSTEP_VARIANTS) + 1) * repeats + 2 * len(VARIANTS) * repeats + 3  # +1: the echo
     n = 0
 
     def step(what: str) -> None:

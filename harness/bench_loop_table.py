@@ -8,6 +8,10 @@ import statistics
 TARGET_SPEED_ON, TARGET_SPEED_OFF = 200.0, 250.0
 TARGET_P99_RATIO, TARGET_P50_EXTRA_US = 1.3, 100.0
 WARM_SPIN = "0.002"  # s: the rehearsal comes 1 ms before the state is due, and states jitter
+SERVICE_VARIANTS = {  # the service's realtime variants beside the one as it comes, as the table names them
+    "spin": f"with --warm-spin {WARM_SPIN} (opt-in)",
+    "aot": "kernels built ahead of time",
+}
 
 
 def _median(runs: list[dict], key: str) -> float:
@@ -22,27 +26,21 @@ def summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
     for rate, runs in latency.items():
         s50, e50 = _median(runs["service"], "p50"), _median(runs["echo"], "p50")
         s99, e99 = _median(runs["service"], "p99"), _median(runs["echo"], "p99")
-        w50, w99 = _median(runs["spin"], "p50"), _median(runs["spin"], "p99")
-        a50, a99 = _median(runs["aot"], "p50"), _median(runs["aot"], "p99")
-        result[f"rt{rate}"] = {
+        figures = {
             "service_p50": s50,
             "echo_p50": e50,
             "service_p99": s99,
             "echo_p99": e99,
             "p99_ratio": s99 / e99,
             "p50_extra_us": s50 - e50,
-            "spin_p50": w50,
-            "spin_p99": w99,
-            "spin_p99_ratio": w99 / e99,
-            "spin_p50_extra_us": w50 - e50,
-            "aot_p50": a50,
-            "aot_p99": a99,
-            "aot_p99_ratio": a99 / e99,
-            "aot_p50_extra_us": a50 - e50,
         }
-    for variant in ("service", "aot"):
-        peak = max(float(r["rss_mb"]) for runs in latency.values() for r in runs[variant])
-        result["service_peak_rss_mb" + ("_aot" if variant == "aot" else "")] = peak
+        for variant in SERVICE_VARIANTS:
+            v50, v99 = _median(runs[variant], "p50"), _median(runs[variant], "p99")
+            figures[f"{variant}_p50"], figures[f"{variant}_p99"] = v50, v99
+            figures[f"{variant}_p99_ratio"], figures[f"{variant}_p50_extra_us"] = v99 / e99, v50 - e50
+        result[f"rt{rate}"] = figures
+    for variant, key in (("service", "service_peak_rss_mb"), ("aot", "service_peak_rss_mb_aot")):
+        result[key] = max(float(r["rss_mb"]) for runs in latency.values() for r in runs[variant])
     result["aot_numba_loaded"] = any(r["numba_loaded"] for runs in latency.values() for r in runs["aot"])
     return result
 
@@ -98,22 +96,15 @@ def rows(r: dict) -> list[tuple[str, str, str]]:
                 f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
             )
         )
-        rows.append(
-            (
-                f"  with --warm-spin {WARM_SPIN} (opt-in), {rate} Hz",
-                f"p50 {x['spin_p50']:.0f} us, p99 {x['spin_p99']:.0f} us: p99 x{x['spin_p99_ratio']:.2f}, "
-                f"p50 +{x['spin_p50_extra_us']:.0f} us",
-                f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
+        for variant, label in SERVICE_VARIANTS.items():
+            rows.append(
+                (
+                    f"  {label}, {rate} Hz",
+                    f"p50 {x[f'{variant}_p50']:.0f} us, p99 {x[f'{variant}_p99']:.0f} us: "
+                    f"p99 x{x[f'{variant}_p99_ratio']:.2f}, p50 +{x[f'{variant}_p50_extra_us']:.0f} us",
+                    f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
+                )
             )
-        )
-        rows.append(
-            (
-                f"  kernels built ahead of time, {rate} Hz",
-                f"p50 {x['aot_p50']:.0f} us, p99 {x['aot_p99']:.0f} us: p99 x{x['aot_p99_ratio']:.2f}, "
-                f"p50 +{x['aot_p50_extra_us']:.0f} us",
-                f"<= x{TARGET_P99_RATIO}, <= +{TARGET_P50_EXTRA_US:.0f} us",
-            )
-        )
     jit = f"{r['service_peak_rss_mb']:.0f} MB"
     rows.append(("service peak RSS (realtime runs, numba's JIT)", jit, "< 150 MB"))
     built = (

@@ -19,9 +19,10 @@ import struct
 import subprocess
 import sys
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from auv_npc.service.aot.compiled import (
     DIR_VARIABLE,
@@ -79,20 +80,27 @@ def flight_digest() -> str:
     return digest.hexdigest()
 
 
+def _declared() -> Iterator[tuple[str, str, Any]]:
+    """(module, name, object) of everything defined, not imported, in `KERNEL_MODULES`."""
+    for module in KERNEL_MODULES:
+        for attribute, value in vars(importlib.import_module(module)).items():
+            if getattr(value, "__module__", None) == module:
+                yield module, attribute, value
+
+
 def exports() -> Exports:
     """The exercised kernels of `KERNEL_MODULES` (JIT dispatchers), each at the one signature it ran at."""
     from numba.core.registry import CPUDispatcher
 
     chosen: list[tuple[str, object, Callable[..., object]]] = []
     left: list[str] = []
-    for name in KERNEL_MODULES:
-        for attribute, value in vars(importlib.import_module(name)).items():
-            if not isinstance(value, CPUDispatcher) or value.__module__ != name:
-                continue
-            if len(value.signatures) == 1:
-                chosen.append((export_name(value.py_func), value.signatures[0], value.py_func))
-            else:
-                left.append(f"{name.rsplit('.', 1)[-1]}.{attribute}")
+    for module, attribute, value in _declared():
+        if not isinstance(value, CPUDispatcher):
+            continue
+        if len(value.signatures) == 1:
+            chosen.append((export_name(value.py_func), value.signatures[0], value.py_func))
+        else:
+            left.append(f"{module.rsplit('.', 1)[-1]}.{attribute}")
     return Exports(tuple(chosen), tuple(left))
 
 
@@ -181,10 +189,9 @@ def _answer_check() -> None:
     exercise()
     digest = flight_digest()
     interpreted = {
-        f"{name}.{attribute}": value.interpreted_calls
-        for name in KERNEL_MODULES
-        for attribute, value in vars(importlib.import_module(name)).items()
-        if getattr(value, "interpreted_calls", 0) and value.__module__ == name
+        f"{module}.{attribute}": value.interpreted_calls
+        for module, attribute, value in _declared()
+        if getattr(value, "interpreted_calls", 0)
     }
     report = {"kernels": in_use(), "numba_loaded": "numba" in sys.modules, "interpreted": interpreted}
     print(json.dumps({**report, "digest": digest}))

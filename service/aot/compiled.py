@@ -114,10 +114,12 @@ def load_build(path: Path, key: str) -> ModuleType:
 def ahead_of_time() -> ModuleType | None:
     """The build for this service, loaded once per process; None (the JIT) where there is none, or where it
     cannot be looked up or loaded (named on stderr: a broken build must not keep the service from flying)."""
-    path: Path | str = kernels_dir()
+    path = kernels_dir()
     try:
+        if not any(path.glob(built_path(Path(), "*").name)):
+            return None  # no build of any service here: spare every process the hashing of the sources
         key = sources_key()
-        path = built_path(Path(path), key)
+        path = built_path(path, key)
         if not path.is_file():
             return None
         return load_build(path, key)
