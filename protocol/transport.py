@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import socket
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -20,6 +21,7 @@ from auv_npc.protocol.messages import Message
 MAX_DATAGRAM = 65535
 RECEIVE_BATCH = 256  # datagrams read per call at most: a flood cannot hold the loop for long
 REPIN_AFTER_S = 5.0  # a pinned peer silent this long may be replaced by a valid sender at a new address
+RECENT_DATAGRAMS = 4  # the pinned peer's last datagrams, kept for the service's rehearsal of its wire work
 
 
 @dataclass
@@ -54,6 +56,8 @@ class Transport:
     _stream: StreamDecoder | None = None
     _serial: object | None = None
     _writer: Callable[[bytes], object] | None = None
+    # the pinned UDP peer's last datagrams as they came (the service's rehearsal decodes them again)
+    recent: deque[bytes] = field(default_factory=lambda: deque(maxlen=RECENT_DATAGRAMS))
 
     def open(self) -> Transport:
         e = self.endpoint
@@ -122,6 +126,7 @@ class Transport:
     def _datagram(self, data: bytes, addr: tuple[str, int], now: float) -> list[Frame]:
         if self._peer is not None and addr == self._peer:
             self._peer_heard = now
+            self.recent.append(data)
             return self.codec.decode_datagram(data)
         if self._peer is not None and (
             self.endpoint.kind == "udpout" or now - self._peer_heard < REPIN_AFTER_S

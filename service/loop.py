@@ -49,7 +49,8 @@ from auv_npc.service.supervisor import Supervisor
 from auv_npc.service.timesync import TimesyncEstimator
 from auv_npc.service.vehicle_commands import CommandSender
 from auv_npc.service.vehicle_link import VehicleLink
-from auv_npc.service.warmup import Cue, Rehearsal, poll_until_readable
+from auv_npc.service.warmup import Cue, Rehearsal
+from auv_npc.service.wire_rehearsal import WireRehearsal
 
 MAX_WAIT_S = 0.1
 GC_YOUNG_THRESHOLD = 700  # CPython's own default threshold for generation 0
@@ -100,7 +101,7 @@ class ServiceLoop:
         self.sender = CommandSender(link.vehicle, link.us)
         self.stats = LoopStats()
         self.mission = MissionLink(pilot, link)
-        self.rehearsal = Rehearsal(pilot) if warm_up else None
+        self.rehearsal = Rehearsal(pilot, WireRehearsal(link.new_codec)) if warm_up else None
         self.warm_spin = warm_spin
         self._stop_reason: str | None = None
 
@@ -181,7 +182,8 @@ class ServiceLoop:
             if learnt is not None:
                 self.execute([learnt], now)
             if self.rehearsal is not None:
-                self.rehearsal.flown(now, Cue(mission_time, intake, state.z, state.w))
+                cue = Cue(mission_time, intake, state.z, state.w, self.link.recent_datagrams)
+                self.rehearsal.flown(now, cue)
         self.execute([a for a in actions if not isinstance(a, RestartController | Engage)], now)
         if flight.event is not None:
             self.execute([flight.event], now)
@@ -247,20 +249,21 @@ class ServiceLoop:
                 if rehearse_at is not None:
                     wake = min(wake, rehearse_at)
                 ready = bool(select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))[0])
+                since = None  # the state-in time, when not the moment it is received (see Rehearsal.warm)
                 if not ready and rehearse_at is not None and self.clock() >= rehearse_at:
-                    self.rehearsal.rehearse()  # type: ignore[union-attr]
-                    if self.warm_spin > 0.0:  # wait for the state awake, and take it at once when it comes
-                        until = min(self.clock() + self.warm_spin, deadline)
-                        ready = poll_until_readable(self.link, until, self.clock)
+                    spin_until = min(self.clock() + self.warm_spin, deadline)  # --warm-spin: wait awake
+                    ready, since = self.rehearsal.warm(self.link, spin_until, self.clock)  # type: ignore[union-attr]
                 if ready:
-                    self._receive()
+                    self._receive(since)
                     self._collect_garbage()  # after answering, never between a rehearsal and its state
         finally:
             gc.enable()
+            if self.rehearsal is not None:
+                self.rehearsal.close()
         return self.sup.exit_code if self.sup.exit_code is not None else 0
 
-    def _receive(self) -> None:
-        t_in = time.perf_counter_ns()
+    def _receive(self, since: int | None = None) -> None:
+        t_in = since if since is not None else time.perf_counter_ns()
         now = self.clock()
         messages, events = self.link.receive(now)
         self.execute(list(events), now)

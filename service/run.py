@@ -231,6 +231,8 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "telemetry_unheard": getattr(telemetry, "unheard", None),
             "rehearsals": getattr(loop.rehearsal, "rehearsals", 0),
             "rehearsal_failures": getattr(loop.rehearsal, "failures", 0),
+            "rehearsal_overlaps": getattr(loop.rehearsal, "overlaps", 0),
+            "wire_rehearsal_failures": getattr(getattr(loop.rehearsal, "wire", None), "failures", 0),
             "stop_reason": loop.sup.stop_reason,
         }
     )

@@ -21,17 +21,26 @@ from auv_npc.service.settings import ServiceConfig
 
 class VehicleLink:
     def __init__(self, config: ServiceConfig) -> None:
-        key = (
+        self._key = (
             load_key(config.signing_key_file, config.signing_link_id)
             if config.signing_key_file is not None
             else None
         )
         self.vehicle = (config.vehicle_sysid, config.vehicle_compid)
         self.us = (config.sysid, config.compid)
-        self.codec = Codec(config.sysid, config.compid, key, clock=time.time)
+        self.codec = self.new_codec()
         self.transport = Transport(parse_connection(config.mavlink), self.codec, peer_ids=self.vehicle)
         self.foreign: Counter[tuple[int, int]] = Counter()
         self.sent = 0
+
+    def new_codec(self) -> Codec:
+        """A codec as the link's (our ids, its signing key), fresh: sequence, counters, replay window."""
+        return Codec(self.us[0], self.us[1], self._key, clock=time.time)
+
+    @property
+    def recent_datagrams(self) -> tuple[bytes, ...]:
+        """The autopilot's last datagrams (UDP; none on a stream link), oldest first."""
+        return tuple(self.transport.recent)
 
     def open(self) -> VehicleLink:
         self.transport.open()

@@ -8,6 +8,12 @@ takes 93 us. So shortly before the next state is due, a replica of the pilot (sa
 and path, a controller and depth hold of its own, its answers thrown away) flies the last state again: the
 same code on the same sizes of data, off the critical path. The real pilot's arithmetic is untouched.
 
+The wire work around the pilot goes cold as much (decoding, assembling, encoding, the socket calls):
+`service/wire_rehearsal.py` rehearses it in the same breath, on copies. The rehearsal runs 1.5 ms before the
+state is due: at 1 ms, 40 % of the states came before a `select` that wakes 0.3 ms late (the median here) let
+it run. A state that comes while the rehearsal runs waits for it, and that wait happens before the socket is
+seen readable: such a state is counted (`overlaps`) and timed from the rehearsal's start.
+
 The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
 
@@ -22,6 +28,7 @@ from __future__ import annotations
 
 import select
 import statistics
+import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -29,11 +36,14 @@ from typing import Any
 
 from auv_npc.service.intake import Intake
 from auv_npc.service.pilot import Pilot
+from auv_npc.service.wire_rehearsal import WireRehearsal
 
 
 @dataclass(frozen=True)
 class WarmupTiming:
-    lead_s: float = 0.001  # rehearse this long before the state is due (0.5 ms: often too late)
+    # rehearse this long before the state is due: 1 ms was too late for 40 % of the states on a VM whose
+    # `select` wakes 0.3 ms late at the median (0.5 ms: too late more often still)
+    lead_s: float = 0.0015
     min_period_s: float = 0.008  # states closer than this (lockstep, realtime at 10x) are not rehearsed
     window: int = 8  # intervals the period is the median of
 
@@ -75,19 +85,24 @@ class Cue:
     intake: Intake
     depth: float
     heave_rate: float
+    datagrams: tuple[bytes, ...] = ()  # the autopilot's last datagrams, for the wire's rehearsal
 
 
 class Rehearsal:
     """A replica of the pilot that flies the last state again. It can fail in any way without effect: it
     sends nothing, and a replica that fails is replaced by a fresh one at the next rehearsal."""
 
-    def __init__(self, pilot: Pilot, timing: WarmupTiming = WarmupTiming()) -> None:
+    def __init__(
+        self, pilot: Pilot, wire: WireRehearsal | None = None, timing: WarmupTiming = WarmupTiming()
+    ) -> None:
         self.pilot = pilot
+        self.wire = wire
         self.clock = ArrivalClock(timing)
         self._replica: Pilot | None = None
         self._cue: Cue | None = None
         self.rehearsals = 0
         self.failures = 0
+        self.overlaps = 0  # states that came while a rehearsal ran (they waited for it, untimed)
 
     def flown(self, now: float, cue: Cue) -> None:
         """A real state was answered at monotonic `now`."""
@@ -107,6 +122,8 @@ class Rehearsal:
                 self._replica = self.pilot.replica()
                 self._replica.engage(cue.intake, cue.depth)
             flight = self._replica.fly(cue.mission_time, cue.intake, cue.depth, cue.heave_rate)
+            if self.wire is not None:
+                self.wire.rehearse(cue.datagrams, flight.manual_control)
             self._replica.after_send()
             self.rehearsals += 1
             if flight.event is not None:  # it refused the state or diverged: a fresh one next time
@@ -115,11 +132,31 @@ class Rehearsal:
             self.failures += 1
             self._replica = None
 
+    def warm(self, source: Any, spin_until: float, clock: Callable[[], float]) -> tuple[bool, int | None]:
+        """Rehearse, then poll `source` without sleeping until it is readable or `clock()` reaches
+        `spin_until` (`--warm-spin`; not at all if passed). Whether it is readable, and if it already was
+        when the rehearsal ended, the rehearsal's start (perf_counter ns): the state may have waited that
+        long, so its latency is timed from there (an upper bound, never flattering)."""
+        started = time.perf_counter_ns()
+        self.rehearse()
+        if _readable(source):
+            self.overlaps += 1
+            return True, started
+        return (poll_until_readable(source, spin_until, clock) if clock() < spin_until else False), None
+
+    def close(self) -> None:
+        if self.wire is not None:
+            self.wire.close()
+
+
+def _readable(source: Any) -> bool:
+    return bool(select.select([source], [], [], 0.0)[0])
+
 
 def poll_until_readable(source: Any, until: float, clock: Callable[[], float]) -> bool:
     """Poll `source` (anything `select` takes) without sleeping until it is readable or `clock()` reaches
     `until`; whether it became readable."""
-    while not select.select([source], [], [], 0.0)[0]:
+    while not _readable(source):
         if clock() >= until:
             return False
     return True

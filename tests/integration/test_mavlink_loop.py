@@ -141,8 +141,9 @@ def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("spin", [[], ["--warm-spin", "0.002"]], ids=["sleeping", "warm-spin"])
 def test_realtime_rehearses_between_states_and_never_fails(tmp_path: Path, spin: list[str]) -> None:
-    """50 Hz in real time: the 20 ms between states are long enough to rehearse in (service/warmup.py), and a
-    state that comes while the loop polls for it (--warm-spin) is answered like any other."""
+    """50 Hz in real time: the 20 ms between states are long enough to rehearse the pilot and the wire in
+    (service/warmup.py), and a state that comes while the loop polls for it (--warm-spin) is answered like
+    any other."""
     metrics, _ = fly(
         tmp_path,
         ["--clock", "realtime"],
@@ -151,8 +152,9 @@ def test_realtime_rehearses_between_states_and_never_fails(tmp_path: Path, spin:
     )
     assert metrics["diverged"] is False and metrics["states_received"] >= 290
     assert metrics["commands_sent"] == metrics["states_received"]
-    assert metrics["rehearsal_failures"] == 0
+    assert metrics["rehearsal_failures"] == 0 and metrics["wire_rehearsal_failures"] == 0
     assert metrics["rehearsals"] > metrics["states_received"] / 2
+    assert 0 <= metrics["rehearsal_overlaps"] <= metrics["rehearsals"]
 
 
 @pytest.mark.skipif(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import socket
+import time
 
 import pytest
 
@@ -70,7 +71,7 @@ def test_the_period_is_the_median_so_one_late_state_does_not_move_it() -> None:
 def test_a_rehearsal_leaves_the_pilot_exactly_as_it_was() -> None:
     """Two pilots on the same states, one rehearsed between every state: the same commands to the bit."""
     plain, rehearsed = _pilot(), _pilot()
-    rehearsal = Rehearsal(rehearsed, TIMING)
+    rehearsal = Rehearsal(rehearsed, timing=TIMING)
     for pilot in (plain, rehearsed):
         pilot.engage(_intake(0.0), 5.0)
     for k in range(200):
@@ -88,7 +89,7 @@ def test_a_rehearsal_leaves_the_pilot_exactly_as_it_was() -> None:
 def test_a_failing_replica_is_replaced_and_nothing_escapes() -> None:
     pilot = _pilot()
     pilot.engage(_intake(0.0), 5.0)
-    rehearsal = Rehearsal(pilot, TIMING)
+    rehearsal = Rehearsal(pilot, timing=TIMING)
     rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0))
     rehearsal.rehearse()
     first = rehearsal._replica
@@ -108,7 +109,7 @@ def test_a_failing_replica_is_replaced_and_nothing_escapes() -> None:
 
 
 def test_nothing_to_rehearse_before_the_first_state() -> None:
-    rehearsal = Rehearsal(_pilot(), TIMING)
+    rehearsal = Rehearsal(_pilot(), timing=TIMING)
     assert rehearsal.due_at() is None
     rehearsal.rehearse()
     assert rehearsal.rehearsals == 0
@@ -134,3 +135,22 @@ def test_the_spin_gives_up_at_its_limit_without_a_state() -> None:
     with a, b:
         assert not poll_until_readable(a, until=0.005, clock=clock)
         assert now[0] == pytest.approx(0.005)  # polled until the limit, not a poll beyond it
+
+
+def test_a_state_that_came_during_the_rehearsal_is_timed_from_its_start() -> None:
+    """It may have waited the whole rehearsal: counted, and the loop times it from the rehearsal's start."""
+    pilot = _pilot()
+    pilot.engage(_intake(0.0), 5.0)
+    rehearsal = Rehearsal(pilot, timing=TIMING)
+    rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0))
+    a, b = socket.socketpair()
+    with a, b:
+        before = time.perf_counter_ns()
+        b.send(b"state")
+        ready, since = rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0)
+        assert ready and since is not None and before <= since <= time.perf_counter_ns()
+        assert (rehearsal.rehearsals, rehearsal.overlaps) == (1, 1)
+        a.recv(16)
+        rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0))
+        assert rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0) == (False, None)  # no spin: at once
+        assert (rehearsal.rehearsals, rehearsal.overlaps) == (2, 1)
