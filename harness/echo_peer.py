@@ -24,9 +24,6 @@ from auv_npc.protocol.command import neutral
 from auv_npc.protocol.connection import parse_connection
 from auv_npc.protocol.ids import (
     GCS_SYSID,
-    MAV_AUTOPILOT_INVALID,
-    MAV_STATE_ACTIVE,
-    MAV_TYPE_ONBOARD_CONTROLLER,
     MODE_MANUAL,
     MSG_ID_ATTITUDE,
     MSG_ID_LOCAL_POSITION_NED,
@@ -34,10 +31,10 @@ from auv_npc.protocol.ids import (
     VEHICLE_COMPID,
     VEHICLE_SYSID,
 )
-from auv_npc.protocol.messages import CommandLong, Heartbeat
+from auv_npc.protocol.messages import CommandLong
 from auv_npc.protocol.state import StateAssembler
 from auv_npc.protocol.transport import Transport
-from auv_npc.protocol.vehicle_commands import arm, message_interval, set_mode
+from auv_npc.protocol.vehicle_commands import arm, companion_heartbeat, message_interval, set_mode
 
 
 def echo(mavlink: str, rate: float, duration: float, states: int | None = None) -> dict[str, object]:
@@ -55,9 +52,7 @@ def echo(mavlink: str, rate: float, duration: float, states: int | None = None) 
             now = time.monotonic()
             if now >= next_hello:
                 next_hello = now + 0.5
-                link.send(
-                    Heartbeat(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
-                )
+                link.send(companion_heartbeat())
                 if first is None:  # until the states come: MANUAL, armed, the streams
                     for command, params in (
                         set_mode(MODE_MANUAL),

@@ -1,14 +1,19 @@
-"""The COMMAND_LONGs the service sends, as (command, params), with MAVLink's units and flags applied here."""
+"""The COMMAND_LONGs the service sends, as (command, params), with MAVLink's units and flags applied here; and
+the other messages an onboard controller says unasked (its HEARTBEAT) or asks with (PARAM_REQUEST_READ)."""
 
 from __future__ import annotations
 
 from auv_npc.protocol.ids import (
+    MAV_AUTOPILOT_INVALID,
     MAV_CMD_COMPONENT_ARM_DISARM,
     MAV_CMD_DO_SET_MODE,
     MAV_CMD_SET_MESSAGE_INTERVAL,
     MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
     MAV_RESULT_NAMES,
+    MAV_STATE_ACTIVE,
+    MAV_TYPE_ONBOARD_CONTROLLER,
 )
+from auv_npc.protocol.messages import Heartbeat, ParamRequestRead
 
 Command = tuple[int, tuple[float, ...]]
 
@@ -28,3 +33,13 @@ def message_interval(msg_id: int, period_s: float) -> Command:
 
 def result_name(result: int | None) -> str:
     return "NO_ANSWER" if result is None else MAV_RESULT_NAMES.get(result, str(result))
+
+
+def companion_heartbeat() -> Heartbeat:
+    """An onboard controller's HEARTBEAT: present, and not an autopilot."""
+    return Heartbeat(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
+
+
+def param_request(vehicle: tuple[int, int], name: str) -> ParamRequestRead:
+    """Read one parameter by name (index -1) from the vehicle's (system, component)."""
+    return ParamRequestRead(vehicle[0], vehicle[1], name, -1)

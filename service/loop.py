@@ -12,7 +12,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from auv_npc.protocol.ids import MAV_AUTOPILOT_INVALID, MAV_STATE_ACTIVE, MAV_TYPE_ONBOARD_CONTROLLER
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
@@ -20,12 +19,12 @@ from auv_npc.protocol.messages import (
     LocalPositionNed,
     Message,
     Odometry,
-    ParamRequestRead,
     ParamValue,
     Statustext,
     Timesync,
 )
 from auv_npc.protocol.state import StateAssembler, VehicleState
+from auv_npc.protocol.vehicle_commands import companion_heartbeat, param_request
 from auv_npc.service.events import EventLog
 from auv_npc.service.intake import StateIntake
 from auv_npc.service.mission_link import MissionLink
@@ -114,9 +113,9 @@ class ServiceLoop:
                 self.link.send(self.sender.submit(now, a.name, a.command, a.params))
             elif isinstance(a, RequestParams):
                 for name in a.names:
-                    self.link.send(_param_request(self.link.vehicle, name))
+                    self.link.send(param_request(self.link.vehicle, name))
             elif isinstance(a, SendHeartbeat):
-                self.link.send(_heartbeat())
+                self.link.send(companion_heartbeat())
             elif isinstance(a, SendTimesync):
                 self.link.send(self.timesync.request(time.monotonic_ns()))
             elif isinstance(a, SendNeutral):
@@ -295,12 +294,3 @@ class ServiceLoop:
         young, middle, _ = gc.get_count()
         if young > GC_YOUNG_THRESHOLD:
             gc.collect(1 if middle > GC_MIDDLE_THRESHOLD else 0)
-
-
-def _heartbeat() -> Heartbeat:
-    """An onboard controller's HEARTBEAT: present, and not an autopilot."""
-    return Heartbeat(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
-
-
-def _param_request(vehicle: tuple[int, int], name: str) -> ParamRequestRead:
-    return ParamRequestRead(vehicle[0], vehicle[1], name, -1)
