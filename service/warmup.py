@@ -9,10 +9,11 @@ and path, a controller and depth hold of its own, its answers thrown away) flies
 same code on the same sizes of data, off the critical path. The real pilot's arithmetic is untouched.
 
 The wire work around the pilot goes cold as much (decoding, assembling, encoding, the socket calls):
-`service/wire_rehearsal.py` rehearses it in the same breath, on copies. The rehearsal runs 1.5 ms before the
-state is due: at 1 ms, 40 % of the states came before a `select` that wakes 0.3 ms late (the median here) let
-it run. A state that comes while the rehearsal runs waits for it, and that wait happens before the socket is
-seen readable: such a state is counted (`overlaps`) and timed from the rehearsal's start.
+`service/wire_rehearsal.py` rehearses it on copies, after the pilot's replica. The rehearsal runs 1.5 ms
+before the state is due: at 1 ms, 40 % of the states came before a `select` that wakes 0.3 ms late (the
+median here) let it run. A state that comes while the rehearsal runs waits for it, and that wait happens
+before the socket is seen readable: the socket is asked after each part, a state found waiting is counted
+(`overlaps`) and timed from the start of the part it came in, and the wire's part is skipped for it.
 
 The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
@@ -35,7 +36,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from auv_npc.service.intake import Intake
-from auv_npc.service.pilot import Pilot
+from auv_npc.service.pilot import Flight, Pilot
 from auv_npc.service.wire_rehearsal import WireRehearsal
 
 
@@ -112,36 +113,45 @@ class Rehearsal:
     def due_at(self) -> float | None:
         return self.clock.due_at() if self._cue is not None else None
 
-    def rehearse(self) -> None:
+    def rehearse(self) -> Flight | None:
+        """The replica flies the last state again: its answer (thrown away but for the wire's rehearsal),
+        or None when there was nothing to fly or it failed."""
         self.clock.rehearsed()
         cue = self._cue
         if cue is None or self.pilot.reference is None:
-            return
+            return None
         try:
             if self._replica is None:
                 self._replica = self.pilot.replica()
                 self._replica.engage(cue.intake, cue.depth)
             flight = self._replica.fly(cue.mission_time, cue.intake, cue.depth, cue.heave_rate)
-            if self.wire is not None:
-                self.wire.rehearse(cue.datagrams, flight.manual_control)
             self._replica.after_send()
             self.rehearsals += 1
             if flight.event is not None:  # it refused the state or diverged: a fresh one next time
                 self._replica = None
+            return flight
         except Exception:  # a rehearsal must never reach the loop; the replica starts afresh
             self.failures += 1
             self._replica = None
+            return None
 
     def warm(self, source: Any, spin_until: float, clock: Callable[[], float]) -> tuple[bool, int | None]:
-        """Rehearse, then poll `source` without sleeping until it is readable or `clock()` reaches
-        `spin_until` (`--warm-spin`; not at all if passed). Whether it is readable, and if it already was
-        when the rehearsal ended, the rehearsal's start (perf_counter ns): the state may have waited that
-        long, so its latency is timed from there (an upper bound, never flattering)."""
-        started = time.perf_counter_ns()
-        self.rehearse()
+        """Rehearse the pilot, then the wire, then poll `source` without sleeping until it is readable or
+        `clock()` reaches `spin_until` (`--warm-spin`; not at all if passed). Whether it is readable, and if
+        it already was after a part of the rehearsal, when that part began (perf_counter ns): the state may
+        have waited that long, so its latency is timed from there (an upper bound, never flattering). The
+        wire's part is skipped for a state already waiting."""
+        since = time.perf_counter_ns()
+        flight = self.rehearse()
         if _readable(source):
             self.overlaps += 1
-            return True, started
+            return True, since
+        if flight is not None and self.wire is not None and self._cue is not None:
+            since = time.perf_counter_ns()
+            self.wire.rehearse(self._cue.datagrams, flight.manual_control)
+            if _readable(source):
+                self.overlaps += 1
+                return True, since
         return (poll_until_readable(source, spin_until, clock) if clock() < spin_until else False), None
 
     def close(self) -> None:

@@ -9,6 +9,7 @@ import time
 import pytest
 
 from auv_npc.protocol.command import DEFAULT_FULL_SCALE
+from auv_npc.protocol.messages import ManualControl
 from auv_npc.protocol.vehicle_profile import load_profile
 from auv_npc.service.control import preset
 from auv_npc.service.intake import Intake, Verdict
@@ -154,3 +155,33 @@ def test_a_state_that_came_during_the_rehearsal_is_timed_from_its_start() -> Non
         rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0))
         assert rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0) == (False, None)  # no spin: at once
         assert (rehearsal.rehearsals, rehearsal.overlaps) == (2, 1)
+
+
+class _RecordingWire:
+    """Stands in for WireRehearsal (tested on its own): what it was asked to rehearse."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[tuple[bytes, ...], object]] = []
+
+    def rehearse(self, datagrams: tuple[bytes, ...], command: object) -> None:
+        self.calls.append((datagrams, command))
+
+    def close(self) -> None:
+        pass
+
+
+def test_the_wire_is_rehearsed_after_the_pilot_unless_the_state_is_already_waiting() -> None:
+    pilot = _pilot()
+    pilot.engage(_intake(0.0), 5.0)
+    wire = _RecordingWire()
+    rehearsal = Rehearsal(pilot, wire, TIMING)  # type: ignore[arg-type]
+    a, b = socket.socketpair()
+    with a, b:
+        rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0, (b"datagram",)))
+        assert rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0) == (False, None)
+        ((datagrams, command),) = wire.calls  # the last datagrams, and the replica's command to encode
+        assert datagrams == (b"datagram",) and isinstance(command, ManualControl) and command.target == 1
+        b.send(b"state")  # waiting before the rehearsal ends: the wire's part is skipped
+        rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0, (b"datagram",)))
+        ready, since = rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0)
+        assert ready and since is not None and len(wire.calls) == 1 and rehearsal.overlaps == 1
