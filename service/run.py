@@ -232,6 +232,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "rehearsals": getattr(loop.rehearsal, "rehearsals", 0),
             "rehearsal_failures": getattr(loop.rehearsal, "failures", 0),
             "rehearsal_overlaps": getattr(loop.rehearsal, "overlaps", 0),
+            "rehearsal_lead_s": loop.rehearsal.clock.lead if loop.rehearsal is not None else None,
             "wire_rehearsal_failures": getattr(getattr(loop.rehearsal, "wire", None), "failures", 0),
             "stop_reason": loop.sup.stop_reason,
         }

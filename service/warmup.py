@@ -42,9 +42,16 @@ from auv_npc.service.wire_rehearsal import WireRehearsal
 
 @dataclass(frozen=True)
 class WarmupTiming:
-    # rehearse this long before the state is due: 1 ms was too late for 40 % of the states on a VM whose
-    # `select` wakes 0.3 ms late at the median (0.5 ms: too late more often still)
-    lead_s: float = 0.0015
+    # How long before the state is due to rehearse. It adapts: later by lead_down_s after each state that came
+    # after its rehearsal, earlier by lead_up_s after each that came before or during it, so that about
+    # lead_down_s / (lead_up_s + lead_down_s) of the states (2.4 %) come early. Fixed, 1 ms was too late for
+    # 40 % of the states on this VM, whose `select` wakes 0.3 ms late at the median, and 1.5 ms for 25-33 %
+    # at 20 Hz in one benchmark (0.5 ms: too late more often still).
+    lead_s: float = 0.0015  # where it starts
+    min_lead_s: float = 0.0005
+    max_lead_fraction: float = 0.25  # of the period
+    lead_up_s: float = 0.0002
+    lead_down_s: float = 0.000005
     min_period_s: float = 0.008  # states closer than this (lockstep, realtime at 10x) are not rehearsed
     window: int = 8  # intervals the period is the median of
 
@@ -54,21 +61,31 @@ class ArrivalClock:
 
     def __init__(self, timing: WarmupTiming = WarmupTiming()) -> None:
         self.timing = timing
+        self.lead = timing.lead_s
         self._intervals: deque[float] = deque(maxlen=timing.window)
         self._last: float | None = None
         self._due: float | None = None  # when to rehearse in this interval; None: not in this one
+        self._scheduled = False  # a rehearsal was due in this interval
+        self._early = False  # ... and the state came during it
 
     def arrived(self, now: float) -> None:
-        """A state came at `now`: the rehearsal time of the interval it opens, decided once here (the loop
-        asks at every wake-up)."""
+        """A state came at `now`: the lead learns from whether it came after its rehearsal, and the
+        rehearsal time of the interval it opens is decided once here (the loop asks at every wake-up)."""
+        if self._scheduled:
+            t = self.timing
+            period = statistics.median(self._intervals)
+            if self._early or self._due is not None:  # during the rehearsal, or before it could run
+                self.lead = min(self.lead + t.lead_up_s, t.max_lead_fraction * period)
+            else:
+                self.lead = max(self.lead - t.lead_down_s, t.min_lead_s)
         if self._last is not None:
             self._intervals.append(now - self._last)
         self._last = now
-        self._due = None
+        self._due, self._scheduled, self._early = None, False, False
         if len(self._intervals) == self.timing.window:
             period = statistics.median(self._intervals)
             if period >= self.timing.min_period_s:
-                self._due = now + period - self.timing.lead_s
+                self._due, self._scheduled = now + period - self.lead, True
 
     def due_at(self) -> float | None:
         """The monotonic time to rehearse at, or None: done for this interval, or no steady period yet."""
@@ -76,6 +93,9 @@ class ArrivalClock:
 
     def rehearsed(self) -> None:
         self._due = None
+
+    def came_during_rehearsal(self) -> None:
+        self._early = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,12 +165,14 @@ class Rehearsal:
         flight = self.rehearse()
         if _readable(source):
             self.overlaps += 1
+            self.clock.came_during_rehearsal()
             return True, since
         if flight is not None and self.wire is not None and self._cue is not None:
             since = time.perf_counter_ns()
             self.wire.rehearse(self._cue.datagrams, flight.manual_control)
             if _readable(source):
                 self.overlaps += 1
+                self.clock.came_during_rehearsal()
                 return True, since
         return (poll_until_readable(source, spin_until, clock) if clock() < spin_until else False), None
 

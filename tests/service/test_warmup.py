@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import random
 import socket
 import time
 
@@ -65,8 +66,10 @@ def test_the_period_is_the_median_so_one_late_state_does_not_move_it() -> None:
     clock = ArrivalClock(TIMING)
     times = [0.0, 0.02, 0.04, 0.06, 0.30, 0.32]  # one 240 ms gap among 20 ms intervals
     for t in times:
+        clock.rehearsed()  # every rehearsal on time: the lead stays where it starts (less its floor's step)
         clock.arrived(t)
-    assert clock.due_at() == pytest.approx(0.32 + 0.02 - 0.001)
+    assert clock.lead == pytest.approx(0.001 - TIMING.lead_down_s)
+    assert clock.due_at() == pytest.approx(0.32 + 0.02 - clock.lead)
 
 
 def test_a_rehearsal_leaves_the_pilot_exactly_as_it_was() -> None:
@@ -185,3 +188,37 @@ def test_the_wire_is_rehearsed_after_the_pilot_unless_the_state_is_already_waiti
         rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0, (b"datagram",)))
         ready, since = rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0)
         assert ready and since is not None and len(wire.calls) == 1 and rehearsal.overlaps == 1
+
+
+def test_the_lead_grows_while_states_come_early_and_shrinks_while_they_do_not() -> None:
+    clock = ArrivalClock(TIMING)
+    for k in range(TIMING.window + 1):
+        clock.arrived(0.02 * k)
+    start = clock.lead
+    for k in range(TIMING.window + 1, TIMING.window + 200):
+        clock.arrived(0.02 * k)  # never rehearsed: the state always came first
+    assert clock.lead == pytest.approx(TIMING.max_lead_fraction * 0.02)  # up to a quarter of the period
+    for k in range(TIMING.window + 200, TIMING.window + 3000):
+        clock.rehearsed()
+        clock.arrived(0.02 * k)
+    assert clock.lead == pytest.approx(TIMING.min_lead_s) and start > TIMING.min_lead_s
+
+
+def test_the_lead_settles_where_a_few_states_in_a_hundred_come_early() -> None:
+    """A jittery arrival and a rehearsal that wakes late and takes time: the lead finds the margin."""
+    rng = random.Random(7)
+    clock, t, early = ArrivalClock(WarmupTiming()), 0.0, []
+    for _ in range(6000):
+        due = clock.due_at()
+        t += 0.05 + rng.uniform(-0.0005, 0.0005)
+        if due is not None:
+            ends = due + 0.0003 + rng.uniform(0.0002, 0.0006)  # woke late, then rehearsed
+            if due + 0.0003 < t:
+                clock.rehearsed()
+                if t < ends:
+                    clock.came_during_rehearsal()
+            early.append(t < ends)
+        clock.arrived(t)
+    rate = sum(early[-3000:]) / 3000
+    assert 0.01 <= rate <= 0.05, rate  # lead_down_s / (lead_up_s + lead_down_s) = 2.4 %
+    assert 0.0012 < clock.lead < 0.0025  # jitter 0.5 ms + late wake 0.3 ms + up to 0.6 ms of rehearsal
