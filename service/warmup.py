@@ -9,11 +9,12 @@ and path, a controller and depth hold of its own, its answers thrown away) flies
 same code on the same sizes of data, off the critical path. The real pilot's arithmetic is untouched.
 
 The wire work around the pilot goes cold as much (decoding, assembling, encoding, the socket calls):
-`service/wire_rehearsal.py` rehearses it on copies, after the pilot's replica. The rehearsal runs 1.5 ms
-before the state is due: at 1 ms, 40 % of the states came before a `select` that wakes 0.3 ms late (the
-median here) let it run. A state that comes while the rehearsal runs waits for it, and that wait happens
-before the socket is seen readable: the socket is asked after each part, a state found waiting is counted
-(`overlaps`) and timed from the start of the part it came in, and the wire's part is skipped for it.
+`service/wire_rehearsal.py` rehearses it on copies, after the pilot's replica. How long before the state
+is due the rehearsal runs adapts (`WarmupTiming`): a fixed 1 ms was too late for 40 % of the states on a VM
+whose `select` wakes 0.3 ms late at the median. A state that comes while the rehearsal runs waits for it,
+and that wait happens before the socket is seen readable: the socket is asked after each part, a state
+found waiting is counted (`overlaps`) and timed from the start of the part it came in, and the wire's part
+is skipped for it.
 
 The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
