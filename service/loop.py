@@ -250,8 +250,8 @@ class ServiceLoop:
                 ready = bool(select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))[0])
                 since = None  # the state-in time, when not the moment it is received (see Rehearsal.warm)
                 if not ready and rehearse_at is not None and self.clock() >= rehearse_at:
-                    spin_until = min(self.clock() + self.warm_spin, deadline)  # --warm-spin: wait awake
-                    ready, since = self.rehearsal.warm(self.link, spin_until, self.clock)  # type: ignore[union-attr]
+                    warm = self.rehearsal.warm  # type: ignore[union-attr]
+                    ready, since = warm(self.link, self.warm_spin, deadline, self.clock)
                 if ready:
                     self._receive(since)
                     self._collect_garbage()  # after answering, never between a rehearsal and its state

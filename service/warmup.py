@@ -124,7 +124,7 @@ class Rehearsal:
         self._cue: Cue | None = None
         self.rehearsals = 0
         self.failures = 0
-        self.overlaps = 0  # states that came while a rehearsal ran (they waited for it, untimed)
+        self.overlaps = 0  # states that came while a rehearsal ran: they waited for it (see warm)
 
     def flown(self, now: float, cue: Cue) -> None:
         """A real state was answered at monotonic `now`."""
@@ -156,12 +156,14 @@ class Rehearsal:
             self._replica = None
             return None
 
-    def warm(self, source: Any, spin_until: float, clock: Callable[[], float]) -> tuple[bool, int | None]:
-        """Rehearse the pilot, then the wire, then poll `source` without sleeping until it is readable or
-        `clock()` reaches `spin_until` (`--warm-spin`; not at all if passed). Whether it is readable, and if
-        it already was after a part of the rehearsal, when that part began (perf_counter ns): the state may
-        have waited that long, so its latency is timed from there (an upper bound, never flattering). The
-        wire's part is skipped for a state already waiting."""
+    def warm(
+        self, source: Any, spin_s: float, deadline: float, clock: Callable[[], float]
+    ) -> tuple[bool, int | None]:
+        """Rehearse the pilot, then the wire, then poll `source` without sleeping until it is readable, for
+        up to `spin_s` (`--warm-spin`; 0: not at all) and never past `deadline`. Whether it is readable, and
+        if it already was after a part of the rehearsal, when that part began (perf_counter ns): the state
+        may have waited that long, so its latency is timed from there (an upper bound, never flattering).
+        The wire's part is skipped for a state already waiting."""
         since = time.perf_counter_ns()
         flight = self.rehearse()
         if _readable(source):
@@ -175,7 +177,9 @@ class Rehearsal:
                 self.overlaps += 1
                 self.clock.came_during_rehearsal()
                 return True, since
-        return (poll_until_readable(source, spin_until, clock) if clock() < spin_until else False), None
+        if spin_s <= 0.0:
+            return False, None
+        return poll_until_readable(source, min(clock() + spin_s, deadline), clock), None
 
     def close(self) -> None:
         if self.wire is not None:

@@ -151,12 +151,13 @@ def test_a_state_that_came_during_the_rehearsal_is_timed_from_its_start() -> Non
     with a, b:
         before = time.perf_counter_ns()
         b.send(b"state")
-        ready, since = rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0)
+        ready, since = rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0)
         assert ready and since is not None and before <= since <= time.perf_counter_ns()
         assert (rehearsal.rehearsals, rehearsal.overlaps) == (1, 1)
         a.recv(16)
         rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0))
-        assert rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0) == (False, None)  # no spin: at once
+        # no --warm-spin: answers at once
+        assert rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0) == (False, None)
         assert (rehearsal.rehearsals, rehearsal.overlaps) == (2, 1)
 
 
@@ -181,12 +182,12 @@ def test_the_wire_is_rehearsed_after_the_pilot_unless_the_state_is_already_waiti
     a, b = socket.socketpair()
     with a, b:
         rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0, (b"datagram",)))
-        assert rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0) == (False, None)
+        assert rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0) == (False, None)
         ((datagrams, command),) = wire.calls  # the last datagrams, and the replica's command to encode
         assert datagrams == (b"datagram",) and isinstance(command, ManualControl) and command.target == 1
         b.send(b"state")  # waiting before the rehearsal ends: the wire's part is skipped
         rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0, (b"datagram",)))
-        ready, since = rehearsal.warm(a, spin_until=0.0, clock=lambda: 1.0)
+        ready, since = rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0)
         assert ready and since is not None and len(wire.calls) == 1 and rehearsal.overlaps == 1
 
 
