@@ -22,6 +22,7 @@ MAX_DATAGRAM = 65535
 RECEIVE_BATCH = 256  # datagrams read per call at most: a flood cannot hold the loop for long
 REPIN_AFTER_S = 5.0  # a pinned peer silent this long may be replaced by a valid sender at a new address
 RECENT_DATAGRAMS = 4  # the pinned peer's last datagrams, kept for the service's rehearsal of its wire work
+RECENT_MAX_BYTES = 280  # ... of one frame at most (MAVLink 2's largest): a flood cannot make it costly
 
 
 @dataclass
@@ -126,7 +127,8 @@ class Transport:
     def _datagram(self, data: bytes, addr: tuple[str, int], now: float) -> list[Frame]:
         if self._peer is not None and addr == self._peer:
             self._peer_heard = now
-            self.recent.append(data)
+            if len(data) <= RECENT_MAX_BYTES:
+                self.recent.append(data)
             return self.codec.decode_datagram(data)
         if self._peer is not None and (
             self.endpoint.kind == "udpout" or now - self._peer_heard < REPIN_AFTER_S

@@ -103,6 +103,7 @@ class ServiceLoop:
         self.rehearsal = Rehearsal(pilot, WireRehearsal(link.new_codec)) if warm_up else None
         self.warm_spin = warm_spin
         self._stop_reason: str | None = None
+        self._waited = False  # this batch was found waiting after a part of a rehearsal
 
     # ---- doing what the supervisor says --------------------------------------------------------------------
     def execute(self, actions: list[Action], now: float) -> None:
@@ -181,8 +182,9 @@ class ServiceLoop:
             if learnt is not None:
                 self.execute([learnt], now)
             if self.rehearsal is not None:
-                cue = Cue(mission_time, intake, state.z, state.w, self.link.recent_datagrams)
-                self.rehearsal.flown(now, cue)
+                cue = Cue(mission_time, intake, state.z, state.w, self.link.take_recent_datagrams())
+                self.rehearsal.flown(now, cue, waited=self._waited)
+        self._waited = False  # only the batch's first state can have waited for the rehearsal
         self.execute([a for a in actions if not isinstance(a, RestartController | Engage)], now)
         if flight.event is not None:
             self.execute([flight.event], now)
@@ -263,6 +265,7 @@ class ServiceLoop:
 
     def _receive(self, since: int | None = None) -> None:
         t_in = since if since is not None else time.perf_counter_ns()
+        self._waited = since is not None
         now = self.clock()
         messages, events = self.link.receive(now)
         self.execute(list(events), now)

@@ -92,7 +92,8 @@ class ServiceConfig:
     compensate_age: bool = setting(False, "add the TIMESYNC-measured state age to the predictor's horizon")
     warm_up: bool = setting(
         True,
-        "do not rehearse the last state on a replica just before the next is due (realtime only; "
+        "do not rehearse the last state (on a replica of the pilot, and its wire work on copies) just before "
+        "the next is due (realtime only; "
         "docs/architecture.md, 'Keeping the loop warm')",
         option="--no-warm-up",
     )

@@ -10,11 +10,11 @@ same code on the same sizes of data, off the critical path. The real pilot's ari
 
 The wire work around the pilot goes cold as much (decoding, assembling, encoding, the socket calls):
 `service/wire_rehearsal.py` rehearses it on copies, after the pilot's replica. How long before the state
-is due the rehearsal runs adapts (`WarmupTiming`): a fixed 1 ms was too late for 40 % of the states on a VM
-whose `select` wakes 0.3 ms late at the median. A state that comes while the rehearsal runs waits for it,
-and that wait happens before the socket is seen readable: the socket is asked after each part, a state
-found waiting is counted (`overlaps`) and timed from the start of the part it came in, and the wire's part
-is skipped for it.
+is due the rehearsal runs adapts (`ArrivalClock`, by `WarmupTiming`'s steps): a fixed 1 ms was too late for
+40 % of the states on a VM whose `select` wakes 0.3 ms late at the median. A state that comes while the
+rehearsal runs waits for it, and that wait happens before the socket is seen readable: the socket is asked
+after each part, what is found waiting is timed from the last look that found nothing, and the wire's part
+is skipped for it; if it proves to be a state, it is counted (`overlaps`) and the lead learns from it.
 
 The timing is a pure decision on arrival times (`ArrivalClock`); `Rehearsal` is the replica. When states
 come back to back (lockstep, far faster than real time) nothing is rehearsed.
@@ -75,10 +75,9 @@ class ArrivalClock:
         if self._scheduled:
             t = self.timing
             period = statistics.median(self._intervals)
-            if self._early or self._due is not None:  # during the rehearsal, or before it could run
-                self.lead = min(self.lead + t.lead_up_s, t.max_lead_fraction * period)
-            else:
-                self.lead = max(self.lead - t.lead_down_s, t.min_lead_s)
+            early = self._early or self._due is not None  # during the rehearsal, or before it could run
+            lead = self.lead + t.lead_up_s if early else self.lead - t.lead_down_s
+            self.lead = min(max(lead, t.min_lead_s), t.max_lead_fraction * period)
         if self._last is not None:
             self._intervals.append(now - self._last)
         self._last = now
@@ -111,8 +110,9 @@ class Cue:
 
 
 class Rehearsal:
-    """A replica of the pilot that flies the last state again. It can fail in any way without effect: it
-    sends nothing, and a replica that fails is replaced by a fresh one at the next rehearsal."""
+    """A replica of the pilot that flies the last state again, then the wire's rehearsal. It can fail in any
+    way without effect: nothing of it reaches the vehicle or the real pilot, and a replica that fails is
+    replaced by a fresh one at the next rehearsal."""
 
     def __init__(
         self, pilot: Pilot, wire: WireRehearsal | None = None, timing: WarmupTiming = WarmupTiming()
@@ -124,10 +124,14 @@ class Rehearsal:
         self._cue: Cue | None = None
         self.rehearsals = 0
         self.failures = 0
-        self.overlaps = 0  # states that came while a rehearsal ran: they waited for it (see warm)
+        self.overlaps = 0  # states found waiting after a part of the rehearsal: they waited for it
 
-    def flown(self, now: float, cue: Cue) -> None:
-        """A real state was answered at monotonic `now`."""
+    def flown(self, now: float, cue: Cue, waited: bool = False) -> None:
+        """A real state was answered at monotonic `now`; `waited`: it was found waiting after a part of the
+        rehearsal (see `warm`)."""
+        if waited:
+            self.overlaps += 1
+            self.clock.came_during_rehearsal()
         self.clock.arrived(now)
         self._cue = cue
 
@@ -161,21 +165,21 @@ class Rehearsal:
     ) -> tuple[bool, int | None]:
         """Rehearse the pilot, then the wire, then poll `source` without sleeping until it is readable, for
         up to `spin_s` (`--warm-spin`; 0: not at all) and never past `deadline`. Whether it is readable, and
-        if it already was after a part of the rehearsal, when that part began (perf_counter ns): the state
-        may have waited that long, so its latency is timed from there (an upper bound, never flattering).
-        The wire's part is skipped for a state already waiting."""
+        if it was found so after a part of the rehearsal, the time (perf_counter ns) of the last look that
+        found it empty: what came may have waited since, so it is timed from there (an upper bound, never
+        flattering). The wire's part is skipped when something is already waiting."""
         since = time.perf_counter_ns()
+        if _readable(source):  # came since the loop's `select`: answered at once, timed from now
+            return True, None
         flight = self.rehearse()
         if _readable(source):
-            self.overlaps += 1
-            self.clock.came_during_rehearsal()
             return True, since
         if flight is not None and self.wire is not None and self._cue is not None:
             since = time.perf_counter_ns()
+            if _readable(source):
+                return True, since
             self.wire.rehearse(self._cue.datagrams, flight.manual_control)
             if _readable(source):
-                self.overlaps += 1
-                self.clock.came_during_rehearsal()
                 return True, since
         if spin_s <= 0.0:
             return False, None

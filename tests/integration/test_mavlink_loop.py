@@ -154,7 +154,8 @@ def test_realtime_rehearses_between_states_and_never_fails(tmp_path: Path, spin:
     assert metrics["commands_sent"] == metrics["states_received"]
     assert metrics["rehearsal_failures"] == 0 and metrics["wire_rehearsal_failures"] == 0
     assert metrics["rehearsals"] > metrics["states_received"] / 2
-    assert 0 <= metrics["rehearsal_overlaps"] <= metrics["rehearsals"]
+    assert 0 <= metrics["rehearsal_overlaps"] <= metrics["states_received"]
+    assert 0.0005 <= metrics["rehearsal_lead_s"] <= 0.25 * 0.02  # the adapting lead within its bounds
 
 
 @pytest.mark.skipif(

@@ -71,6 +71,9 @@ def test_the_pinned_peers_last_datagrams_are_kept_and_nobody_elses() -> None:
         stranger.sendto(scodec.encode(HB), addr)
         assert len(_receive(service)) == 6
         assert list(service.recent) == sent[-4:]  # the last four, oldest first; the stranger's never
+        service.recent.clear()
+        vehicle.sendto(vcodec.encode(HB) * 14, addr)  # 14 frames in one datagram: more than one frame's size
+        assert len(_receive(service)) == 14 and list(service.recent) == []  # decoded, not kept
     finally:
         service.close()
         vehicle.close()

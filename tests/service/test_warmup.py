@@ -66,7 +66,7 @@ def test_the_period_is_the_median_so_one_late_state_does_not_move_it() -> None:
     clock = ArrivalClock(TIMING)
     times = [0.0, 0.02, 0.04, 0.06, 0.30, 0.32]  # one 240 ms gap among 20 ms intervals
     for t in times:
-        clock.rehearsed()  # every rehearsal on time: the lead stays where it starts (less its floor's step)
+        clock.rehearsed()  # every rehearsal on time: the lead one down-step below where it starts
         clock.arrived(t)
     assert clock.lead == pytest.approx(0.001 - TIMING.lead_down_s)
     assert clock.due_at() == pytest.approx(0.32 + 0.02 - clock.lead)
@@ -141,26 +141,6 @@ def test_the_spin_gives_up_at_its_limit_without_a_state() -> None:
         assert now[0] == pytest.approx(0.005)  # polled until the limit, not a poll beyond it
 
 
-def test_a_state_that_came_during_the_rehearsal_is_timed_from_its_start() -> None:
-    """It may have waited the whole rehearsal: counted, and the loop times it from the rehearsal's start."""
-    pilot = _pilot()
-    pilot.engage(_intake(0.0), 5.0)
-    rehearsal = Rehearsal(pilot, timing=TIMING)
-    rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0))
-    a, b = socket.socketpair()
-    with a, b:
-        before = time.perf_counter_ns()
-        b.send(b"state")
-        ready, since = rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0)
-        assert ready and since is not None and before <= since <= time.perf_counter_ns()
-        assert (rehearsal.rehearsals, rehearsal.overlaps) == (1, 1)
-        a.recv(16)
-        rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0))
-        # no --warm-spin: answers at once
-        assert rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0) == (False, None)
-        assert (rehearsal.rehearsals, rehearsal.overlaps) == (2, 1)
-
-
 class _RecordingWire:
     """Stands in for WireRehearsal (tested on its own): what it was asked to rehearse."""
 
@@ -174,21 +154,83 @@ class _RecordingWire:
         pass
 
 
-def test_the_wire_is_rehearsed_after_the_pilot_unless_the_state_is_already_waiting() -> None:
+def _rehearsal(wire: _RecordingWire) -> Rehearsal:
     pilot = _pilot()
     pilot.engage(_intake(0.0), 5.0)
-    wire = _RecordingWire()
     rehearsal = Rehearsal(pilot, wire, TIMING)  # type: ignore[arg-type]
+    rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0, (b"datagram",)))
+    return rehearsal
+
+
+def _warm(rehearsal: Rehearsal, source: socket.socket) -> tuple[bool, int | None]:
+    return rehearsal.warm(source, spin_s=0.0, deadline=2.0, clock=lambda: 1.0)  # no --warm-spin
+
+
+def test_the_wire_is_rehearsed_after_the_pilot_with_the_states_datagrams() -> None:
+    wire = _RecordingWire()
+    rehearsal = _rehearsal(wire)
     a, b = socket.socketpair()
     with a, b:
-        rehearsal.flown(0.0, Cue(1.0, _intake(1.0), 5.0, 0.0, (b"datagram",)))
-        assert rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0) == (False, None)
+        assert _warm(rehearsal, a) == (False, None)  # nothing came: no spin, at once
         ((datagrams, command),) = wire.calls  # the last datagrams, and the replica's command to encode
         assert datagrams == (b"datagram",) and isinstance(command, ManualControl) and command.target == 1
-        b.send(b"state")  # waiting before the rehearsal ends: the wire's part is skipped
-        rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0, (b"datagram",)))
-        ready, since = rehearsal.warm(a, spin_s=0.0, deadline=2.0, clock=lambda: 1.0)
-        assert ready and since is not None and len(wire.calls) == 1 and rehearsal.overlaps == 1
+
+
+def test_what_came_during_the_pilots_part_is_timed_from_before_it_and_skips_the_wire() -> None:
+    wire = _RecordingWire()
+    rehearsal = _rehearsal(wire)
+    a, b = socket.socketpair()
+    with a, b:
+        fly_replica = rehearsal.rehearse
+
+        def slow_rehearsal_then_a_state() -> object:
+            time.sleep(0.002)
+            b.send(b"state")
+            return fly_replica()
+
+        rehearsal.rehearse = slow_rehearsal_then_a_state  # type: ignore[method-assign]
+        ready, since = _warm(rehearsal, a)
+        assert ready and since is not None and time.perf_counter_ns() - since >= 2_000_000
+        assert wire.calls == [] and rehearsal.rehearsals == 1
+        rehearsal.flown(0.02, Cue(2.0, _intake(2.0), 5.0, 0.0), waited=True)  # it was a state
+        assert rehearsal.overlaps == 1
+
+
+def test_what_came_during_the_wires_part_is_timed_from_its_start() -> None:
+    a, b = socket.socketpair()
+
+    class SlowWire(_RecordingWire):
+        def rehearse(self, datagrams: tuple[bytes, ...], command: object) -> None:
+            self.started = time.perf_counter_ns()
+            time.sleep(0.001)
+            b.send(b"state")
+
+    wire = SlowWire()
+    rehearsal = _rehearsal(wire)
+    with a, b:
+        ready, since = _warm(rehearsal, a)
+        assert ready and since is not None and since <= wire.started < since + 1_000_000  # not the pilot's
+
+
+def test_what_came_before_the_rehearsal_is_answered_at_once() -> None:
+    rehearsal = _rehearsal(_RecordingWire())
+    a, b = socket.socketpair()
+    with a, b:
+        b.send(b"state")
+        assert _warm(rehearsal, a) == (True, None) and rehearsal.rehearsals == 0
+        a.recv(16)
+        assert _warm(rehearsal, a) == (False, None) and rehearsal.rehearsals == 1
+
+
+def test_a_state_found_waiting_counts_as_early_for_the_lead() -> None:
+    clock = ArrivalClock(TIMING)
+    for k in range(TIMING.window + 1):
+        clock.arrived(0.02 * k)
+    lead = clock.lead
+    clock.rehearsed()
+    clock.came_during_rehearsal()
+    clock.arrived(0.02 * (TIMING.window + 1))
+    assert clock.lead == pytest.approx(lead + TIMING.lead_up_s)
 
 
 def test_the_lead_grows_while_states_come_early_and_shrinks_while_they_do_not() -> None:

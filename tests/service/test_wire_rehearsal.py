@@ -82,3 +82,11 @@ def test_on_a_signed_link_it_checks_signatures_and_leaves_the_links_codec_alone(
         assert (out.seq, out.signing.timestamp, link.codec.sent, link.codec.counters.frames) == before
     finally:
         wire.close()
+
+
+def test_the_links_datagrams_are_handed_to_the_rehearsal_once() -> None:
+    """So that a signed link's rehearsal never decodes one again (its replay window would refuse it)."""
+    link = VehicleLink(ServiceConfig(mavlink="udpin:127.0.0.1:0"))
+    link.transport.recent.extend(STATE)
+    assert link.take_recent_datagrams() == STATE
+    assert link.take_recent_datagrams() == ()
