@@ -165,19 +165,18 @@ class Rehearsal:
     ) -> tuple[bool, int | None]:
         """Rehearse the pilot, then the wire, then poll `source` without sleeping until it is readable, for
         up to `spin_s` (`--warm-spin`; 0: not at all) and never past `deadline`. Whether it is readable, and
-        if it was found so after a part of the rehearsal, the time (perf_counter ns) of the last look that
-        found it empty: what came may have waited since, so it is timed from there (an upper bound, never
-        flattering). The wire's part is skipped when something is already waiting."""
+        if it was found so after a part of the rehearsal, the time (perf_counter ns) taken just before the
+        last look that found it empty: what came may have waited since, so it is timed from there (an upper
+        bound, never flattering). The wire's part is skipped when something is already waiting."""
         since = time.perf_counter_ns()
         if _readable(source):  # came since the loop's `select`: answered at once, timed from now
             return True, None
         flight = self.rehearse()
+        looked = time.perf_counter_ns()  # taken before the look: a state it misses came after this
         if _readable(source):
             return True, since
         if flight is not None and self.wire is not None and self._cue is not None:
-            since = time.perf_counter_ns()
-            if _readable(source):
-                return True, since
+            since = looked
             self.wire.rehearse(self._cue.datagrams, flight.manual_control)
             if _readable(source):
                 return True, since
