@@ -121,7 +121,8 @@ def run_demo(args: argparse.Namespace) -> int:
     )
     print(
         f"telemetry: {metrics['telemetry_published']} messages published, "
-        f"{metrics['telemetry_unheard']} unheard, {metrics['telemetry_dropped']} dropped; "
+        f"{metrics['telemetry_unheard']} unheard, {metrics['telemetry_dropped']} dropped, "
+        f"{metrics['telemetry_unconfirmed']} unconfirmed; "
         f"{recorder.text().strip().splitlines()[-1]}"
     )
     figures = plot_recording(mcap, out / "from-mcap")

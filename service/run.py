@@ -229,6 +229,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "telemetry_published": getattr(telemetry, "published", None),
             "telemetry_dropped": getattr(telemetry, "dropped", None),
             "telemetry_unheard": getattr(telemetry, "unheard", None),
+            "telemetry_unconfirmed": getattr(telemetry, "unconfirmed", None),
             "rehearsals": getattr(loop.rehearsal, "rehearsals", 0),
             "rehearsal_failures": getattr(loop.rehearsal, "failures", 0),
             "rehearsal_overlaps": getattr(loop.rehearsal, "overlaps", 0),

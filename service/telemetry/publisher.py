@@ -75,7 +75,7 @@ class TelemetryUnavailable(RuntimeError):
 
 
 class ZenohTelemetry:
-    """published / unheard / dropped: the final figures once closed (the run report reads them)."""
+    """published / unheard / dropped / unconfirmed: the final figures once closed (for the run report)."""
 
     def __init__(
         self, settings: ZenohSettings, vehicle: str, path: Path, error_lag: float, events: EventLog
@@ -87,6 +87,7 @@ class ZenohTelemetry:
         self._proc = subprocess.Popen(WORKER, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
         assert self._proc.stdin is not None and self._proc.stdout is not None
         self._out = self._proc.stdout
+        self._status = b""  # the worker's status lines not yet read
         try:
             write_init(self._proc.stdin, WorkerInit(settings, vehicle))
             status = self._read_status(START_TIMEOUT_S)
@@ -109,6 +110,7 @@ class ZenohTelemetry:
         self.dropped = 0  # until closed: the loop's own drops
         self.published = 0
         self.unheard = 0
+        self.unconfirmed = 0  # handed to a worker that died or was cut off before it said what became of them
 
     # ---- the loop's calls: never blocking -----------------------------------------------------------------
     def publish_step(
@@ -191,11 +193,13 @@ class ZenohTelemetry:
             self._events.emit("warn", "telemetry_dropped", message, dropped=self.dropped)
 
     def _lost(self) -> None:
-        """The worker is gone: what it was handed is not known to have gone out, what is queued never will."""
+        """The worker is gone: what it was handed is unconfirmed (it may or may not have gone out), what is
+        queued never will."""
         if self._dead:
             return
         self._dead = True
-        self.dropped += self.handed + self._queued_messages()
+        self.unconfirmed += self.handed
+        self.dropped += self._queued_messages()
         self.handed = 0
         self._queue.clear()
         self._sizes.clear()
@@ -224,7 +228,11 @@ class ZenohTelemetry:
         counts: dict[str, Any] = {}
         if not self._dead:
             with contextlib.suppress(OSError, TimeoutError, ValueError):
-                counts = self._read_status(max(deadline - time.monotonic(), 0.1))
+                while counts.get("status") != "done":  # the worker's progress lines, then its last word
+                    left = deadline - time.monotonic()
+                    counts = self._read_status(max(left, 0.1))
+                    if left <= 0:
+                        break
         self._finish(counts)
         try:
             self._proc.wait(timeout=max(deadline - time.monotonic(), 1.0))
@@ -232,27 +240,37 @@ class ZenohTelemetry:
             self._kill()
 
     def _finish(self, counts: dict[str, Any]) -> None:
-        if counts.get("status") == "done":
+        """The worker's counts: its last word, or the last progress it gave before the deadline cut it off."""
+        if self._dead:
+            return
+        told = 0
+        if counts.get("status") in ("done", "progress"):
             self.published = int(counts["published"])
             self.unheard = int(counts["unheard"])
             self.dropped += int(counts["dropped"])
-        elif not self._dead:  # the worker did not say: nothing it was handed is known to have gone out
-            self.dropped += self.handed
+            told = self.published + self.unheard + int(counts["dropped"])
+        if counts.get("status") == "done":
+            return
+        self.unconfirmed += max(self.handed - told, 0)
+        message = "the telemetry worker did not finish in time: what it had not yet published is unconfirmed"
+        self._events.emit(
+            "warn", "telemetry_unconfirmed", message, published=self.published, unconfirmed=self.unconfirmed
+        )
 
     def _read_status(self, timeout: float) -> dict[str, Any]:
         """The worker's next status line, waiting at most `timeout`."""
         fd = self._out.fileno()
-        line = b""
         deadline = time.monotonic() + timeout
-        while not line.endswith(b"\n"):
+        while b"\n" not in self._status:
             left = deadline - time.monotonic()
             if left <= 0 or not select.select([fd], [], [], left)[0]:
                 raise TimeoutError(f"no word from the telemetry worker within {timeout:.0f} s")
             chunk = os.read(fd, 4096)
             if not chunk:
                 raise OSError(f"the telemetry worker exited ({self._proc.wait()})")
-            line += chunk
-        return json.loads(line.splitlines()[0])
+            self._status += chunk
+        line, self._status = self._status.split(b"\n", 1)
+        return json.loads(line)
 
     def _kill(self) -> None:
         if self._proc.poll() is None:

@@ -21,6 +21,7 @@ import signal
 import struct
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import PurePath
 from typing import Any, BinaryIO
@@ -38,6 +39,10 @@ SUBSCRIBER_WAIT_S = 1.5
 READ_SIZE = 1 << 20
 MAX_BACKLOG = 64 << 20  # bytes read ahead of publishing: ~150,000 steps; beyond it the pipe fills instead
 FRAMES_PER_ROUND = 32  # frames published between reads, and between refreshes of the matching status
+# Once the service has closed the pipe it waits a bounded time for "done": meanwhile the counts so far, so
+# that a worker cut off in a long backlog leaves the figures of what it did publish. (Before the close nobody
+# reads them, and a line a second would fill the pipe in a long flight.)
+PROGRESS_EVERY_S = 0.2
 _LENGTH = struct.Struct("<I")
 
 
@@ -152,9 +157,11 @@ def publish_frame(pubs: Publishers, buf: bytearray, kind: int, start: int, end: 
         pubs.put("log", log)
 
 
-def pump(fd: int, pubs: Publishers) -> int:
-    """Publish every frame until the service closes the pipe; the bytes of an incomplete last frame."""
+def pump(fd: int, pubs: Publishers, progress: Callable[[], None] = lambda: None) -> int:
+    """Publish every frame until the service closes the pipe; the bytes of an incomplete last frame.
+    `progress` is called every PROGRESS_EVERY_S while what was queued before the close is published."""
     buf, pos, eof = bytearray(), 0, False
+    next_progress = 0.0
     stalled = True  # nothing to publish: block on the pipe rather than spin
     while True:
         if not eof and len(buf) - pos < MAX_BACKLOG:
@@ -175,6 +182,9 @@ def pump(fd: int, pubs: Publishers) -> int:
             pos = 0
         if eof and stalled:
             return len(buf) - pos
+        if eof and time.monotonic() >= next_progress:
+            progress()
+            next_progress = time.monotonic() + PROGRESS_EVERY_S
 
 
 def _report(**fields: Any) -> None:
@@ -210,8 +220,12 @@ def main() -> int:
         return 1
     _wait_for_subscribers(session, pubs)
     _report(status="ready")
+
+    def progress() -> None:
+        _report(status="progress", published=pubs.published, dropped=pubs.dropped, unheard=pubs.unheard)
+
     try:
-        incomplete = pump(fd, pubs)
+        incomplete = pump(fd, pubs, progress)
     finally:
         try:
             pubs.close()

@@ -174,9 +174,10 @@ def test_a_dead_worker_ends_telemetry_not_the_loop(shore, flights) -> None:  # t
     _fly(tel, flights, 2000)  # no exception, and quick
     tel.close()
     assert log.getvalue().count("telemetry_lost") == 1
-    # what the worker was handed is not known to have gone out: dropped, with everything after it (and the
-    # telemetry_lost event itself)
-    assert tel.published == 0 and tel.dropped == 2010 * STEPS_ENGAGED + 2
+    # what the worker was handed is not known to have gone out: unconfirmed (at most the 10 steps before the
+    # kill); everything after it is dropped (and the telemetry_lost event itself)
+    assert tel.published == 0 and 0 < tel.unconfirmed <= 10 * STEPS_ENGAGED
+    assert tel.unconfirmed + tel.dropped == 2010 * STEPS_ENGAGED + 2
 
 
 def test_close_is_bounded_even_when_the_worker_hangs(shore, flights) -> None:  # type: ignore[no-untyped-def]
@@ -189,7 +190,44 @@ def test_close_is_bounded_even_when_the_worker_hangs(shore, flights) -> None:  #
     assert time.monotonic() - t0 < 3.0
     assert tel._proc.poll() is not None  # killed, not left behind
     warnings = log.getvalue().count("telemetry_dropped")
-    assert tel.published == 0 and tel.dropped == 5000 * STEPS_ENGAGED + 2 * warnings
+    assert tel.published == 0 and tel.unconfirmed > 0
+    assert tel.unconfirmed + tel.dropped == 5000 * STEPS_ENGAGED + 2 * warnings
+    assert "telemetry_unconfirmed" in log.getvalue()
+
+
+def test_a_worker_cut_off_in_a_backlog_leaves_what_it_did_publish_counted(shore, flights) -> None:  # type: ignore[no-untyped-def]
+    shore.subscribe()
+    log = io.StringIO()
+    tel = _telemetry(shore.endpoint, EventLog(log))
+    os.kill(tel._proc.pid, signal.SIGSTOP)
+    _fly(tel, flights, 3000)  # a backlog in the pipe the worker takes a while to publish
+    os.kill(tel._proc.pid, signal.SIGCONT)
+    read_status = tel._read_status
+    seen: list[dict[str, Any]] = []
+
+    def freeze_after_progress(timeout: float) -> dict[str, Any]:
+        # a spy on the real status lines: the worker is frozen at its first progress with something published,
+        # so the close's deadline cuts it off at a known point
+        status = read_status(timeout)
+        seen.append(status)
+        if status.get("status") == "progress" and status["published"] > 0:
+            os.kill(tel._proc.pid, signal.SIGSTOP)
+        return status
+
+    tel._read_status = freeze_after_progress  # type: ignore[method-assign]
+    tel.close(timeout=1.0)
+    statuses = [s["status"] for s in seen]
+    assert "done" not in statuses and statuses[-1] == "progress", statuses
+    assert tel.published == seen[-1]["published"] > 0 and tel.unheard == 0
+    assert tel.unconfirmed == tel.handed - tel.published - seen[-1]["dropped"] > 0  # handed, the close's too
+    assert tel.published + tel.unconfirmed + tel.dropped == 3000 * STEPS_ENGAGED + 2 * log.getvalue().count(
+        "telemetry_dropped"
+    )
+    # what arrived is no more than what was handed over; it may be less than `published` (a put still in
+    # Zenoh's TX queue when the worker was frozen and killed counts as published: the documented limit) or
+    # more (put after the progress line, before the freeze)
+    assert 0 < len(_wait_received(shore, tel.published, timeout=2.0)) <= tel.published + tel.unconfirmed
+    assert "telemetry_unconfirmed" in log.getvalue()
 
 
 def test_a_session_that_cannot_open_is_telemetry_unavailable() -> None:
