@@ -65,6 +65,7 @@ class ArrivalClock:
         self.lead = timing.lead_s
         self._intervals: deque[float] = deque(maxlen=timing.window)
         self._last: float | None = None
+        self._period = 0.0  # the median interval the last rehearsal was scheduled on
         self._due: float | None = None  # when to rehearse in this interval; None: not in this one
         self._scheduled = False  # a rehearsal was due in this interval
         self._early = False  # ... and the state came during it
@@ -72,20 +73,19 @@ class ArrivalClock:
     def arrived(self, now: float) -> None:
         """A state came at `now`: the lead learns from whether it came after its rehearsal, and the
         rehearsal time of the interval it opens is decided once here (the loop asks at every wake-up)."""
-        if self._scheduled:
+        if self._scheduled:  # `_period` is still the median it was scheduled on: no interval added since
             t = self.timing
-            period = statistics.median(self._intervals)
             early = self._early or self._due is not None  # during the rehearsal, or before it could run
             lead = self.lead + t.lead_up_s if early else self.lead - t.lead_down_s
-            self.lead = min(max(lead, t.min_lead_s), t.max_lead_fraction * period)
+            self.lead = min(max(lead, t.min_lead_s), t.max_lead_fraction * self._period)
         if self._last is not None:
             self._intervals.append(now - self._last)
         self._last = now
         self._due, self._scheduled, self._early = None, False, False
         if len(self._intervals) == self.timing.window:
-            period = statistics.median(self._intervals)
-            if period >= self.timing.min_period_s:
-                self._due, self._scheduled = now + period - self.lead, True
+            self._period = statistics.median(self._intervals)
+            if self._period >= self.timing.min_period_s:
+                self._due, self._scheduled = now + self._period - self.lead, True
 
     def due_at(self) -> float | None:
         """The monotonic time to rehearse at, or None: done for this interval, or no steady period yet."""
