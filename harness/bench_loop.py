@@ -67,6 +67,7 @@ def _lockstep(out: Path, telemetry: bool, kernels: Path) -> dict[str, object]:
         "missed": sitl["missed_deadlines"],
         "recorded": recorded,
         "published": metrics["telemetry_published"],
+        "worker_cpu_s": metrics["telemetry_worker_cpu_s"],
     }
 
 

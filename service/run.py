@@ -230,6 +230,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "telemetry_dropped": getattr(telemetry, "dropped", None),
             "telemetry_unheard": getattr(telemetry, "unheard", None),
             "telemetry_unconfirmed": getattr(telemetry, "unconfirmed", None),
+            "telemetry_worker_cpu_s": getattr(telemetry, "worker_cpu_s", None),
             "rehearsals": getattr(loop.rehearsal, "rehearsals", 0),
             "rehearsal_failures": getattr(loop.rehearsal, "failures", 0),
             "rehearsal_overlaps": getattr(loop.rehearsal, "overlaps", 0),

@@ -13,6 +13,7 @@ import contextlib
 import fcntl
 import json
 import os
+import resource
 import select
 import struct
 import subprocess
@@ -84,6 +85,7 @@ class ZenohTelemetry:
         self._path = path
         self._lag = error_lag
         self._events = events
+        self._children_cpu0 = _children_cpu_s()
         self._proc = subprocess.Popen(WORKER, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
         assert self._proc.stdin is not None and self._proc.stdout is not None
         self._out = self._proc.stdout
@@ -111,6 +113,7 @@ class ZenohTelemetry:
         self.published = 0
         self.unheard = 0
         self.unconfirmed = 0  # handed to a worker that died or was cut off before it said what became of them
+        self.worker_cpu_s: float | None = None  # the worker's CPU time (user + system), once it has ended
 
     # ---- the loop's calls: never blocking -----------------------------------------------------------------
     def publish_step(
@@ -238,6 +241,7 @@ class ZenohTelemetry:
             self._proc.wait(timeout=max(deadline - time.monotonic(), 1.0))
         except subprocess.TimeoutExpired:
             self._kill()
+        self.worker_cpu_s = _children_cpu_s() - self._children_cpu0  # the service starts no other child
 
     def _finish(self, counts: dict[str, Any]) -> None:
         """The worker's counts: its last word, or the last progress it gave before the deadline cut it off."""
@@ -276,3 +280,9 @@ class ZenohTelemetry:
         if self._proc.poll() is None:
             self._proc.kill()
             self._proc.wait()
+
+
+def _children_cpu_s() -> float:
+    """CPU seconds of this process's children that have ended and been waited for."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
