@@ -1,11 +1,15 @@
-"""A step's records straight to their JSON bytes: for every record of `step_records` exactly what
-`encode(record)` gives, or None where encode refuses the record (a test holds them equal on random steps).
+"""A step's records straight to their JSON bytes: for every record of `step_records` the JSON `encode(record)`
+gives, value for value and float for float (a test holds them equal on random steps), or None where encode
+refuses the record.
 
-What a step costs the worker is mostly turning ~67 floats into text. Here each float is formatted once per
+What a step costs the worker is mostly turning ~80 floats into text. Here each float is formatted once per
 step, although the vehicle time and wall time appear in six records, the mission time in four, and the pose in
-both Foxglove messages; and no record object, dict or encoder call is made on the way. The templates are
-checked against the record dataclasses' fields when this module loads, so a field added there and not here
-fails at once rather than publishing an old shape.
+both Foxglove messages; and no record object, dict or encoder call is made on the way. The formatting is
+orjson's, in one call for the step: the shortest text that reads back as the same float, as `repr` gives, in
+~4 us for 80 floats where `repr` takes ~35 us. (Deviation from `encode`'s bytes: orjson writes 1e-05 as
+0.00001; either reads back as the same float.) The templates are checked against the record dataclasses'
+fields when this module loads, so a field added there and not here fails at once rather than publishing an
+old shape.
 """
 
 from __future__ import annotations
@@ -13,6 +17,8 @@ from __future__ import annotations
 import dataclasses
 import json.encoder
 import math
+
+import orjson
 
 from auv_npc.protocol.foxglove import WORLD_FRAME, foxglove_time, ned_pose_to_enu
 from auv_npc.protocol.telemetry import (
@@ -28,7 +34,6 @@ from auv_npc.protocol.telemetry import (
 from auv_npc.service.telemetry.handoff import StepSample
 from auv_npc.service.telemetry.records import Counts, step_records
 
-_repr = float.__repr__
 _string = json.encoder.encode_basestring_ascii
 V3 = "[%s,%s,%s]"
 V6 = "[%s,%s,%s,%s,%s,%s]"
@@ -123,7 +128,7 @@ class StepEncoder:
             floats += estimate
         if not math.isfinite(sum(floats)):  # a NaN or an infinity (or finite values whose sum overflows)
             return [(topic, _encoded(record)) for topic, record in step_records(self.vehicle, s, counts)]
-        r = list(map(_repr, floats))  # each float formatted once, in C
+        r = orjson.dumps(floats)[1:-1].decode().split(",")  # each float formatted once, in one call
         tw = (r[0], r[1])
         at = _FIXED
         texts = []

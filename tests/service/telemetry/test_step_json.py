@@ -1,7 +1,9 @@
-"""The worker's step encoder gives, for every record of a step, the very bytes `encode(record)` gives."""
+"""The worker's step encoder gives, for every record of a step, the JSON `encode(record)` gives: the same keys
+in the same order, the same types, every float the very same float (its sign of zero too)."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -66,8 +68,14 @@ def samples(draw: st.DrawFn) -> StepSample:
 def test_the_step_encoder_writes_what_encode_writes(
     s: StepSample, c: tuple[int, int, int], vehicle: str
 ) -> None:
-    want = [(topic, _encoded(record)) for topic, record in step_records(vehicle, s, Counts(*c))]
-    assert StepEncoder(vehicle).payloads(s, Counts(*c)) == want
+    want = [(topic, _exactly(_encoded(record))) for topic, record in step_records(vehicle, s, Counts(*c))]
+    assert [(topic, _exactly(data)) for topic, data in StepEncoder(vehicle).payloads(s, Counts(*c))] == want
+
+
+def _exactly(data: bytes | None) -> str | None:
+    """What the JSON says, in a form equal only for equal values: repr keeps key order, ints apart from
+    floats, every float's exact value and -0.0 apart from 0.0."""
+    return None if data is None else repr(json.loads(data))
 
 
 def _encoded(record: object) -> bytes | None:
