@@ -29,6 +29,7 @@ from auv_npc.harness.launch import (
     stop_recorder,
 )
 from auv_npc.service.aot.compiled import DIR_VARIABLE
+from auv_npc.service.report.process_usage import children_cpu_s
 from auv_npc.shore.mcapio import read as read_mcap
 
 MISSION = "400"
@@ -60,7 +61,9 @@ def _lockstep(out: Path, telemetry: bool, kernels: Path) -> dict[str, object]:
     try:
         metrics, sitl = fly(out, sitl_args, [*serve, "--zenoh-connect", endpoint], service_env=env)
     finally:
+        before = children_cpu_s()  # the SITL and the service have been waited for: only the recorder's below
         stop_recorder(rec)
+    recorder_cpu_s = children_cpu_s() - before
     recorded = len(read_mcap(out / "run.mcap").messages)
     return {
         "speed_x": sitl["speed_x"],
@@ -68,6 +71,7 @@ def _lockstep(out: Path, telemetry: bool, kernels: Path) -> dict[str, object]:
         "recorded": recorded,
         "published": metrics["telemetry_published"],
         "worker_cpu_s": metrics["telemetry_worker_cpu_s"],
+        "recorder_cpu_s": recorder_cpu_s,
     }
 
 

@@ -24,6 +24,7 @@ def summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
         result[f"lockstep_speed_x_{mode}"] = _median(lock[mode], "speed_x")
     result["lockstep_recorded_all"] = all(r["recorded"] == r["published"] for r in lock["on"])
     result["lockstep_worker_cpu_s"] = _median(lock["on"], "worker_cpu_s")
+    result["lockstep_recorder_cpu_s"] = _median(lock["on"], "recorder_cpu_s")
     for rate, runs in latency.items():
         s50, e50 = _median(runs["service"], "p50"), _median(runs["echo"], "p50")
         s99, e99 = _median(runs["service"], "p99"), _median(runs["echo"], "p99")
@@ -67,9 +68,9 @@ def rows(r: dict) -> list[tuple[str, str, str]]:
             f">= {TARGET_SPEED_ON:.0f}x, every message",
         ),
         (
-            "  the telemetry worker's CPU time in those runs",
-            f"median {r['lockstep_worker_cpu_s']:.2f} s (runs "
-            + ", ".join(f"{x['worker_cpu_s']:.2f}" for x in lock["on"])
+            "  CPU time of the telemetry worker, of the recorder",
+            f"medians {r['lockstep_worker_cpu_s']:.2f} s, {r['lockstep_recorder_cpu_s']:.2f} s (runs "
+            + ", ".join(f"{x['worker_cpu_s']:.2f}/{x['recorder_cpu_s']:.2f}" for x in lock["on"])
             + ")",
             "-",
         ),

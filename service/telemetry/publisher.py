@@ -13,7 +13,6 @@ import contextlib
 import fcntl
 import json
 import os
-import resource
 import select
 import struct
 import subprocess
@@ -29,6 +28,7 @@ from auv_npc.service.control.geometry import wrap_angle
 from auv_npc.service.control.reference import Path
 from auv_npc.service.events import Event, EventLog
 from auv_npc.service.pilot import Flight
+from auv_npc.service.report.process_usage import children_cpu_s
 from auv_npc.service.telemetry.handoff import (
     CONFIG,
     EVENT,
@@ -85,7 +85,7 @@ class ZenohTelemetry:
         self._path = path
         self._lag = error_lag
         self._events = events
-        self._children_cpu0 = _children_cpu_s()
+        self._children_cpu0 = children_cpu_s()
         self._proc = subprocess.Popen(WORKER, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
         assert self._proc.stdin is not None and self._proc.stdout is not None
         self._out = self._proc.stdout
@@ -241,7 +241,7 @@ class ZenohTelemetry:
             self._proc.wait(timeout=max(deadline - time.monotonic(), 1.0))
         except subprocess.TimeoutExpired:
             self._kill()
-        self.worker_cpu_s = _children_cpu_s() - self._children_cpu0  # the service starts no other child
+        self.worker_cpu_s = children_cpu_s() - self._children_cpu0  # the service starts no other child
 
     def _finish(self, counts: dict[str, Any]) -> None:
         """The worker's counts: its last word, or the last progress it gave before the deadline cut it off."""
@@ -280,9 +280,3 @@ class ZenohTelemetry:
         if self._proc.poll() is None:
             self._proc.kill()
             self._proc.wait()
-
-
-def _children_cpu_s() -> float:
-    """CPU seconds of this process's children that have ended and been waited for."""
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime

@@ -14,8 +14,9 @@ def _fixture() -> tuple[dict, dict]:
     lock = {
         "off": [{"speed_x": x, "missed": 0} for x in (200.0, 250.0, 300.0)],
         "on": [
-            {"speed_x": x, "missed": 0, "recorded": 5, "published": 5, "worker_cpu_s": cpu}
-            for x, cpu in ((150.0, 1.5), (160.0, 1.2), (170.0, 1.4))
+            {"speed_x": x, "missed": 0, "recorded": 5, "published": 5}
+            | {"worker_cpu_s": cpu, "recorder_cpu_s": rec}
+            for x, cpu, rec in ((150.0, 1.5, 1.0), (160.0, 1.2, 0.75), (170.0, 1.4, 0.5))
         ],
         "aot": [{"speed_x": x, "missed": 0} for x in (240.0, 260.0, 280.0)],
         "echo": [{"speed_x": x, "missed": 0} for x in (330.0, 340.0, 350.0)],
@@ -38,6 +39,7 @@ def test_medians_and_ratios_to_the_echo_beside_them() -> None:
     assert x["p99_ratio"] == 900 / 450 and x["p50_extra_us"] == 150
     assert r["service_peak_rss_mb"] == 160.0 and r["service_peak_rss_mb_aot"] == 51.0
     assert r["aot_numba_loaded"] is False and r["lockstep_worker_cpu_s"] == 1.4
+    assert r["lockstep_recorder_cpu_s"] == 0.75
 
 
 def test_rows_show_the_build_or_why_there_is_none() -> None:
@@ -47,7 +49,8 @@ def test_rows_show_the_build_or_why_there_is_none() -> None:
     table = {name.strip(): value for name, value, _ in rows(r)}
     assert table[built] == "51 MB (numba loaded: False)"
     assert table["telemetry off, kernels built ahead of time"].startswith("median 260x")
-    assert table["the telemetry worker's CPU time in those runs"] == "median 1.40 s (runs 1.50, 1.20, 1.40)"
+    cpu = "medians 1.40 s, 0.75 s (runs 1.50/1.00, 1.20/0.75, 1.40/0.50)"
+    assert table["CPU time of the telemetry worker, of the recorder"] == cpu
     r["kernels_not_built"] = "auv-npc: error: the C compiler failed"
     table = {name.strip(): value for name, value, _ in rows(r)}
     assert table[built].startswith("not built (auv-npc: error")
