@@ -221,8 +221,16 @@ def main() -> int:
     _wait_for_subscribers(session, pubs)
     _report(status="ready")
 
+    heard = True  # whether the service still reads: a service that is gone does not end the publishing
+
     def progress() -> None:
-        _report(status="progress", published=pubs.published, dropped=pubs.dropped, unheard=pubs.unheard)
+        nonlocal heard
+        if not heard:
+            return
+        try:
+            _report(status="progress", published=pubs.published, dropped=pubs.dropped, unheard=pubs.unheard)
+        except OSError:  # EPIPE: the service is gone; its last moments are still published
+            heard = False
 
     try:
         incomplete = pump(fd, pubs, progress)
@@ -232,13 +240,14 @@ def main() -> int:
             session.close()
         except Exception:  # closing is best effort: the counts below are what matters
             pass
-    _report(
-        status="done",
-        published=pubs.published,
-        dropped=pubs.dropped,
-        unheard=pubs.unheard,
-        incomplete=incomplete,
-    )
+    with contextlib.suppress(OSError):  # EPIPE: the service is gone and will not read it
+        _report(
+            status="done",
+            published=pubs.published,
+            dropped=pubs.dropped,
+            unheard=pubs.unheard,
+            incomplete=incomplete,
+        )
     return 0
 
 

@@ -1,9 +1,12 @@
-"""The telemetry worker's pump with a real Zenoh session: after the service closes the pipe, the counts so far
-are reported while the backlog is published, so a close cut off by its deadline still knows what went out."""
+"""The telemetry worker with real Zenoh sessions: after the service closes the pipe, the counts so far are
+reported while the backlog is published (so a close cut off by its deadline still knows what went out), and a
+service that is gone does not stop the backlog from being published."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -13,17 +16,18 @@ from auv_npc.harness.launch import free_tcp_port
 from auv_npc.protocol.telemetry import EventRecord, encode
 from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
 from auv_npc.service.telemetry.handoff import EVENT, pack_json
-from auv_npc.service.telemetry.worker import Publishers, pump
+from auv_npc.service.telemetry.publisher import WORKER
+from auv_npc.service.telemetry.worker import Publishers, WorkerInit, pump, write_init
 
 pytestmark = pytest.mark.integration
 
 EVENTS = 2000  # each an event and its Foxglove log line
+RECORD = EventRecord(1.0, 2.0, "info", "waypoint_reached", "waypoint 1 reached", {"index": 1})
 
 
 def test_progress_is_reported_from_the_close_until_the_backlog_is_out(tmp_path: Path) -> None:
-    record = EventRecord(1.0, 2.0, "info", "waypoint_reached", "waypoint 1 reached", {"index": 1})
     backlog = tmp_path / "handoff"
-    backlog.write_bytes(pack_json(EVENT, encode(record)) * EVENTS)  # read to its end: the service's close
+    backlog.write_bytes(pack_json(EVENT, encode(RECORD)) * EVENTS)  # read to its end: the service's close
     # our own listener that nobody connects to: every put is unheard, none is dropped
     settings = ZenohSettings(listen=(f"tcp/127.0.0.1:{free_tcp_port()}",))
     session = zenoh.open(zenoh_config(settings))
@@ -39,3 +43,27 @@ def test_progress_is_reported_from_the_close_until_the_backlog_is_out(tmp_path: 
     assert incomplete == 0 and (pubs.published, pubs.dropped, pubs.unheard) == (0, 0, 2 * EVENTS)
     assert reports, "no progress while the backlog was published"
     assert reports == sorted(reports) and reports[0][2] < 2 * EVENTS  # rising, the first long before the end
+
+
+def test_a_worker_whose_service_is_gone_still_publishes_its_backlog() -> None:
+    endpoint = f"tcp/127.0.0.1:{free_tcp_port()}"
+    shore = zenoh.open(zenoh_config(ZenohSettings(listen=(endpoint,))))
+    try:
+        got = shore.declare_subscriber("auv/1/**", zenoh.handlers.FifoChannel(1 << 16))
+        worker = subprocess.Popen(WORKER, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        assert worker.stdin is not None and worker.stdout is not None
+        write_init(worker.stdin, WorkerInit(ZenohSettings(connect=(endpoint,)), "1"))
+        assert b'"ready"' in worker.stdout.readline()
+        worker.stdout.close()  # the service is gone: nobody reads the worker's progress or last word
+        worker.stdin.write(pack_json(EVENT, encode(RECORD)) * EVENTS)
+        worker.stdin.close()
+        assert worker.wait(30) == 0
+        received, deadline = 0, time.monotonic() + 10.0
+        while received < 2 * EVENTS and time.monotonic() < deadline:
+            if got.try_recv() is None:
+                time.sleep(0.01)
+            else:
+                received += 1
+        assert received == 2 * EVENTS  # every event and its log line
+    finally:
+        shore.close()
