@@ -18,13 +18,23 @@ def _median(runs: list[dict], key: str) -> float:
     return statistics.median(float(r[key]) for r in runs)
 
 
+def _cpu(runs: list[dict], key: str) -> float | None:
+    """The median CPU time of the runs that have one (a run whose telemetry did not start has none)."""
+    known = [float(r[key]) for r in runs if r[key] is not None]
+    return statistics.median(known) if known else None
+
+
+def _seconds(x: float | None) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
 def summarise(lock: dict, latency: dict, help_s: float) -> dict[str, object]:
     result: dict[str, object] = {"lockstep": lock, "realtime": latency, "help_s": help_s}
     for mode in ("off", "on", "aot", "echo"):
         result[f"lockstep_speed_x_{mode}"] = _median(lock[mode], "speed_x")
     result["lockstep_recorded_all"] = all(r["recorded"] == r["published"] for r in lock["on"])
-    result["lockstep_worker_cpu_s"] = _median(lock["on"], "worker_cpu_s")
-    result["lockstep_recorder_cpu_s"] = _median(lock["on"], "recorder_cpu_s")
+    result["lockstep_worker_cpu_s"] = _cpu(lock["on"], "worker_cpu_s")
+    result["lockstep_recorder_cpu_s"] = _cpu(lock["on"], "recorder_cpu_s")
     for rate, runs in latency.items():
         s50, e50 = _median(runs["service"], "p50"), _median(runs["echo"], "p50")
         s99, e99 = _median(runs["service"], "p99"), _median(runs["echo"], "p99")
@@ -69,8 +79,9 @@ def rows(r: dict) -> list[tuple[str, str, str]]:
         ),
         (
             "  CPU time of the telemetry worker, of the recorder",
-            f"medians {r['lockstep_worker_cpu_s']:.2f} s, {r['lockstep_recorder_cpu_s']:.2f} s (runs "
-            + ", ".join(f"{x['worker_cpu_s']:.2f}/{x['recorder_cpu_s']:.2f}" for x in lock["on"])
+            f"medians {_seconds(r['lockstep_worker_cpu_s'])} s, "
+            f"{_seconds(r['lockstep_recorder_cpu_s'])} s (runs "
+            + ", ".join(f"{_seconds(x['worker_cpu_s'])}/{_seconds(x['recorder_cpu_s'])}" for x in lock["on"])
             + ")",
             "-",
         ),

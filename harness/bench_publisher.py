@@ -81,6 +81,7 @@ def publisher_cost(out: Path, steps: int) -> dict[str, float]:
         "published": tel.published,
         "unheard": tel.unheard,
         "dropped": tel.dropped,
+        "unconfirmed": tel.unconfirmed,
         "recorded": recorded,
         "close_s": close_s,
     }

@@ -97,7 +97,8 @@ def loop_latency(out: Path, clock: str) -> dict[str, object]:
                     )
                 finally:
                     stop_recorder(rec)
-                drops.append(int(metrics["telemetry_dropped"]))  # type: ignore[arg-type]
+                lost = [int(metrics[k]) for k in ("telemetry_dropped", "telemetry_unconfirmed")]  # type: ignore[call-overload]
+                drops.append(sum(lost))
                 kept.append(f"{_recorded(run_dir / 'run.mcap')}/{metrics['telemetry_published']}")
             runs[mode].append(float(metrics["latency_us_p99"]))  # type: ignore[arg-type]
             speeds[mode].append(float(sitl["speed_x"]))  # type: ignore[arg-type]
@@ -107,7 +108,7 @@ def loop_latency(out: Path, clock: str) -> dict[str, object]:
         "p99_us_off": runs["off"],
         "p99_us_on": runs["on"],
         "p99_ratio_on_over_off": on / off,
-        "telemetry_dropped": drops,
+        "telemetry_lost": drops,  # dropped or unconfirmed, run by run
         "recorded_of_published": kept,
         "speed_x_off": speeds["off"],
         "speed_x_on": speeds["on"],
@@ -141,7 +142,7 @@ def run_bench_telemetry(args: argparse.Namespace) -> int:
             "publish_step, as the loop calls it",
             f"p50 {pub['us_p50']:.1f} us, p99 {pub['us_p99']:.1f} us, mean {pub['us_mean']:.1f} us; "
             f"{pub['recorded']:.0f} of {pub['published']:.0f} published recorded, "
-            f"{pub['dropped']:.0f} dropped",
+            f"{pub['dropped']:.0f} dropped, {pub['unconfirmed']:.0f} unconfirmed",
             "next to nothing; every message recorded",
         ),
     ]
@@ -152,7 +153,7 @@ def run_bench_telemetry(args: argparse.Namespace) -> int:
             (
                 f"loop p99 latency on / off, {lat['clock']}",
                 f"{lat['p99_ratio_on_over_off']:.3f} (off {off} us; on {on} us; "
-                f"telemetry dropped {lat['telemetry_dropped']})",
+                f"telemetry dropped or unconfirmed {lat['telemetry_lost']})",
                 f"<= {TARGET_P99_RATIO:.2f}" if lat["clock"] == "realtime" else "(reported)",
             )
         )

@@ -213,7 +213,8 @@ class ZenohTelemetry:
 
     # ---- shutdown: bounded --------------------------------------------------------------------------------
     def close(self, timeout: float = CLOSE_TIMEOUT_S) -> None:
-        """Hand over what is queued, let the worker publish it, and take its counts; all within `timeout`."""
+        """Hand over what is queued, let the worker publish it, and take its counts: bounded by `timeout`
+        (at least 0.1 s for the worker's last word, and 1 s for it to exit before it is killed)."""
         if self._closed:
             return
         self._closed = True
@@ -228,25 +229,24 @@ class ZenohTelemetry:
         with contextlib.suppress(OSError):
             assert self._proc.stdin is not None
             self._proc.stdin.close()
-        counts: dict[str, Any] = {}
         if not self._dead:
-            with contextlib.suppress(OSError, TimeoutError, ValueError):
-                while counts.get("status") != "done":  # the worker's progress lines, then its last word
-                    left = deadline - time.monotonic()
-                    counts = self._read_status(max(left, 0.1))
-                    if left <= 0:
-                        break
-        self._finish(counts)
+            self._finish(self._last_word(max(deadline, time.monotonic() + 0.1)))
         try:
             self._proc.wait(timeout=max(deadline - time.monotonic(), 1.0))
         except subprocess.TimeoutExpired:
             self._kill()
         self.worker_cpu_s = children_cpu_s() - self._children_cpu0  # the service starts no other child
 
+    def _last_word(self, deadline: float) -> dict[str, Any]:
+        """The worker's "done", or else the last of its progress lines written by `deadline` ({} if none)."""
+        last: dict[str, Any] = {}
+        with contextlib.suppress(OSError, TimeoutError, ValueError):
+            while last.get("status") != "done":
+                last = self._read_status(max(deadline - time.monotonic(), 0.0))
+        return last
+
     def _finish(self, counts: dict[str, Any]) -> None:
-        """The worker's counts: its last word, or the last progress it gave before the deadline cut it off."""
-        if self._dead:
-            return
+        """The worker's counts: its last word, or the last progress it gave before it was cut off or died."""
         told = 0
         if counts.get("status") in ("done", "progress"):
             self.published = int(counts["published"])
@@ -255,19 +255,24 @@ class ZenohTelemetry:
             told = self.published + self.unheard + int(counts["dropped"])
         if counts.get("status") == "done":
             return
-        self.unconfirmed += max(self.handed - told, 0)
-        message = "the telemetry worker did not finish in time: what it had not yet published is unconfirmed"
-        self._events.emit(
-            "warn", "telemetry_unconfirmed", message, published=self.published, unconfirmed=self.unconfirmed
-        )
+        missing = max(self.handed - told, 0)
+        self.unconfirmed += missing
+        exit_code = self._proc.poll()
+        if exit_code is not None:  # it died before its last word
+            message = f"telemetry worker exited ({exit_code}) before it finished; what it had not reported"
+            self._events.emit("error", "telemetry_lost", message + " is unconfirmed", unconfirmed=missing)
+        elif missing:
+            message = "telemetry worker did not finish in time; what it had not yet published is unconfirmed"
+            fields = {"published": self.published, "unconfirmed": self.unconfirmed}
+            self._events.emit("warn", "telemetry_unconfirmed", message, **fields)
 
     def _read_status(self, timeout: float) -> dict[str, Any]:
         """The worker's next status line, waiting at most `timeout`."""
         fd = self._out.fileno()
         deadline = time.monotonic() + timeout
-        while b"\n" not in self._status:
+        while b"\n" not in self._status:  # with no time left, only what the worker has already written
             left = deadline - time.monotonic()
-            if left <= 0 or not select.select([fd], [], [], left)[0]:
+            if not select.select([fd], [], [], max(left, 0.0))[0]:
                 raise TimeoutError(f"no word from the telemetry worker within {timeout:.0f} s")
             chunk = os.read(fd, 4096)
             if not chunk:

@@ -6,10 +6,11 @@ What a step costs the worker is mostly turning ~80 floats into text. Here each f
 step, although the vehicle time and wall time appear in six records, the mission time in four, and the pose in
 both Foxglove messages; and no record object, dict or encoder call is made on the way. The formatting is
 orjson's, in one call for the step: the shortest text that reads back as the same float, as `repr` gives, in
-~4 us for 80 floats where `repr` takes ~35 us. (Deviation from `encode`'s bytes: orjson writes 1e-05 as
-0.00001; either reads back as the same float.) The templates are checked against the record dataclasses'
-fields when this module loads, so a field added there and not here fails at once rather than publishing an
-old shape.
+~4 us for 80 floats where `repr` takes ~35 us. (Deviation from `encode`'s bytes: orjson spells some
+exponents its own way, 1e-05 as 0.00001 and 1e-07 as 1e-7; each reads back as the same float. It takes plain
+floats only, which is what `unpack_step` gives; anything else goes the slow way.) The templates are checked
+against the record dataclasses' fields when this module loads, so a field added there and not here fails at
+once rather than publishing an old shape.
 """
 
 from __future__ import annotations
@@ -126,9 +127,12 @@ class StepEncoder:
             floats += (s.weight_norm, *s.identifier_error, *s.filtered_error)
             estimate = _estimate_floats(s)
             floats += estimate
-        if not math.isfinite(sum(floats)):  # a NaN or an infinity (or finite values whose sum overflows)
+        try:
+            if not math.isfinite(sum(floats)):  # a NaN or an infinity (or finite values whose sum overflows)
+                raise ValueError("not finite")
+            r = orjson.dumps(floats)[1:-1].decode().split(",")  # each float formatted once, in one call
+        except (TypeError, ValueError):  # orjson.JSONEncodeError is a TypeError: e.g. a numpy float
             return [(topic, _encoded(record)) for topic, record in step_records(self.vehicle, s, counts)]
-        r = orjson.dumps(floats)[1:-1].decode().split(",")  # each float formatted once, in one call
         tw = (r[0], r[1])
         at = _FIXED
         texts = []

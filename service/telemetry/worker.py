@@ -32,7 +32,6 @@ from auv_npc.protocol.telemetry import RECORDS, EventRecord, encode, key
 from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
 from auv_npc.service.telemetry.handoff import CONFIG, EVENT, STEP, frames, json_payload, unpack_step
 from auv_npc.service.telemetry.records import Counts
-from auv_npc.service.telemetry.step_json import StepEncoder
 
 NICE = 10
 SUBSCRIBER_WAIT_S = 1.5
@@ -41,7 +40,7 @@ MAX_BACKLOG = 64 << 20  # bytes read ahead of publishing: ~150,000 steps; beyond
 FRAMES_PER_ROUND = 32  # frames published between reads, and between refreshes of the matching status
 # Once the service has closed the pipe it waits a bounded time for "done": meanwhile the counts so far, so
 # that a worker cut off in a long backlog leaves the figures of what it did publish. (Before the close nobody
-# reads them, and a line a second would fill the pipe in a long flight.)
+# reads them, and five lines a second would fill the pipe within minutes of flight.)
 PROGRESS_EVERY_S = 0.2
 _LENGTH = struct.Struct("<I")
 
@@ -98,6 +97,9 @@ class Publishers:
             for topic in (*RECORDS, *FOXGLOVE_TOPICS)
         }
         self._matching = dict.fromkeys(self._pubs, False)
+        # imported here: the service imports this module (for write_init) and needs neither encoder nor orjson
+        from auv_npc.service.telemetry.step_json import StepEncoder
+
         self.encoder = StepEncoder(vehicle)
         self.published = self.dropped = self.unheard = 0
 
@@ -159,14 +161,19 @@ def publish_frame(pubs: Publishers, buf: bytearray, kind: int, start: int, end: 
 
 def pump(fd: int, pubs: Publishers, progress: Callable[[], None] = lambda: None) -> int:
     """Publish every frame until the service closes the pipe; the bytes of an incomplete last frame.
-    `progress` is called every PROGRESS_EVERY_S while what was queued before the close is published."""
-    buf, pos, eof = bytearray(), 0, False
+    `progress` is called every PROGRESS_EVERY_S from the moment the service closes the pipe (seen at once,
+    even with a full read-ahead and data still queued behind it) until what was queued is published."""
+    buf, pos, eof, closed = bytearray(), 0, False, False
+    poller = select.poll()
+    poller.register(fd, select.POLLIN)
     next_progress = 0.0
     stalled = True  # nothing to publish: block on the pipe rather than spin
     while True:
-        if not eof and len(buf) - pos < MAX_BACKLOG:
-            ready, _, _ = select.select([fd], [], [], None if stalled else 0.0)
-            if ready:
+        if not eof:
+            reading = len(buf) - pos < MAX_BACKLOG
+            events = sum(e for _, e in poller.poll(-1 if stalled and reading else 0))
+            closed = closed or bool(events & select.POLLHUP)
+            if reading and events:
                 chunk = os.read(fd, READ_SIZE)
                 eof = not chunk
                 buf += chunk
@@ -182,7 +189,7 @@ def pump(fd: int, pubs: Publishers, progress: Callable[[], None] = lambda: None)
             pos = 0
         if eof and stalled:
             return len(buf) - pos
-        if eof and time.monotonic() >= next_progress:
+        if (closed or eof) and time.monotonic() >= next_progress:
             progress()
             next_progress = time.monotonic() + PROGRESS_EVERY_S
 

@@ -225,4 +225,4 @@ def test_the_service_publishes_over_mtls_and_a_shore_recorder_keeps_every_messag
         recorded = make_reader(f).get_summary().statistics.message_count
     assert metrics["states_received"] == 401 and "telemetry_unavailable" not in metrics["events"]
     assert recorded == metrics["telemetry_published"] > 401 * 8
-    assert metrics["telemetry_unheard"] == 0 and metrics["telemetry_dropped"] == 0
+    assert [metrics[f"telemetry_{k}"] for k in ("unheard", "dropped", "unconfirmed")] == [0, 0, 0]

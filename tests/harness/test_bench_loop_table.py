@@ -54,3 +54,13 @@ def test_rows_show_the_build_or_why_there_is_none() -> None:
     r["kernels_not_built"] = "auv-npc: error: the C compiler failed"
     table = {name.strip(): value for name, value, _ in rows(r)}
     assert table[built].startswith("not built (auv-npc: error")
+
+
+def test_a_run_without_a_cpu_figure_is_shown_as_such() -> None:
+    lock, latency = _fixture()
+    lock["on"][0]["worker_cpu_s"] = None  # its telemetry did not start
+    r = summarise(lock, latency, 0.15) | {"service_peak_rss_mb_interpreted": 105.0, "kernels_not_built": None}
+    assert r["lockstep_worker_cpu_s"] == (1.2 + 1.4) / 2  # the median of the two that have one
+    table = {name.strip(): value for name, value, _ in rows(r)}
+    cpu = "medians 1.30 s, 0.75 s (runs -/1.00, 1.20/0.75, 1.40/0.50)"
+    assert table["CPU time of the telemetry worker, of the recorder"] == cpu

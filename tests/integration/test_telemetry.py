@@ -42,7 +42,7 @@ def test_every_topic_is_recorded_with_its_schema_and_one_message_per_step(tmp_pa
     finally:
         _stop_recorder(rec)
     steps = metrics["states_received"]
-    assert steps == 2401 and metrics["telemetry_dropped"] == 0
+    assert steps == 2401 and metrics["telemetry_dropped"] == metrics["telemetry_unconfirmed"] == 0
     with mcap.open("rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
@@ -134,7 +134,7 @@ def test_serve_record_and_monitor_find_each_other_with_no_zenoh_flags(tmp_path: 
     finally:
         monitor.kill()
         _stop_recorder(rec)
-    assert metrics["telemetry_dropped"] == 0
+    assert metrics["telemetry_dropped"] == metrics["telemetry_unconfirmed"] == 0
     assert "vehicle 1" in view and "position error" in view
     with mcap.open("rb") as f:
         counts = make_reader(f).get_summary().statistics.channel_message_counts
@@ -207,4 +207,4 @@ def test_a_router_killed_mid_flight_leaves_published_equal_to_what_the_recorder_
     assert recorded > 1000 and unheard > 1000  # some seconds before the kill, more after it
     # what was in flight when the router died (Zenoh's TX queue, the socket) is the only difference
     assert recorded <= published <= recorded + 200, (published, recorded)
-    assert metrics["telemetry_dropped"] == 0
+    assert metrics["telemetry_dropped"] == metrics["telemetry_unconfirmed"] == 0

@@ -183,7 +183,7 @@ def test_frames_are_found_across_any_split_of_the_stream() -> None:
         list(frames(b"\x09" + stream))
 
 
-def test_the_worker_loads_neither_the_controller_nor_numba_and_the_loop_side_no_zenoh() -> None:
+def test_the_worker_loads_neither_the_controller_nor_numba_and_the_loop_side_no_zenoh_nor_orjson() -> None:
     probe = (
         "import sys; import auv_npc.service.telemetry.{}; "
         "print(sorted(m for m in ('numba', 'numpy', 'zenoh', 'auv_npc.service.control') if m in sys.modules))"
@@ -194,3 +194,9 @@ def test_the_worker_loads_neither_the_controller_nor_numba_and_the_loop_side_no_
         [sys.executable, "-c", probe.format("publisher")], capture_output=True, text=True
     )
     assert "zenoh" not in loop_side.stdout and "auv_npc.service.control" in loop_side.stdout, loop_side.stderr
+    orjson = subprocess.run(
+        [sys.executable, "-c", probe.format("publisher").replace("'numba'", "'orjson'")],
+        capture_output=True,
+        text=True,
+    )
+    assert "orjson" not in orjson.stdout, orjson.stderr  # only the worker formats floats

@@ -8,6 +8,7 @@ import json
 import os
 import signal
 import statistics
+import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ from auv_npc.service.intake import Intake, Verdict
 from auv_npc.service.missions import MissionSpec
 from auv_npc.service.pilot import Flight, Pilot
 from auv_npc.service.scenarios import scenario
+from auv_npc.service.telemetry import publisher
 from auv_npc.service.telemetry.publisher import TelemetryUnavailable, ZenohTelemetry
 
 pytestmark = pytest.mark.integration
@@ -195,39 +197,47 @@ def test_close_is_bounded_even_when_the_worker_hangs(shore, flights) -> None:  #
     assert "telemetry_unconfirmed" in log.getvalue()
 
 
-def test_a_worker_cut_off_in_a_backlog_leaves_what_it_did_publish_counted(shore, flights) -> None:  # type: ignore[no-untyped-def]
+# A worker that reads everything, says it published 90 messages once the pipe is closed, and then hangs: the
+# cut-off made certain, whatever the machine's load (the real worker's own progress is tested in test_worker).
+HANGING_WORKER = """
+import json, os, sys, time
+from auv_npc.service.telemetry.worker import read_init
+read_init(0)
+print(json.dumps({"status": "ready"}), flush=True)
+while os.read(0, 1 << 20):
+    pass
+print(json.dumps({"status": "progress", "published": 90, "dropped": 0, "unheard": 0}), flush=True)
+time.sleep(60)
+"""
+
+
+def test_a_worker_cut_off_in_a_backlog_leaves_what_it_did_publish_counted(flights, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.setattr(publisher, "WORKER", [sys.executable, "-c", HANGING_WORKER])
+    log = io.StringIO()
+    tel = ZenohTelemetry(ZenohSettings(), "1", scenario("paper-circle").path, 2.0, EventLog(log))
+    _fly(tel, flights, 100)
+    t0 = time.monotonic()
+    tel.close(timeout=0.5)
+    assert time.monotonic() - t0 < 3.0 and tel._proc.poll() is not None  # bounded, and killed
+    assert (tel.published, tel.unheard, tel.dropped) == (90, 0, 0)
+    assert tel.unconfirmed == 100 * STEPS_ENGAGED - 90 == tel.handed - 90
+    assert "telemetry_unconfirmed" in log.getvalue() and "telemetry_lost" not in log.getvalue()
+
+
+def test_the_real_worker_cut_off_or_not_accounts_for_every_message(shore, flights) -> None:  # type: ignore[no-untyped-def]
     shore.subscribe()
     log = io.StringIO()
     tel = _telemetry(shore.endpoint, EventLog(log))
     os.kill(tel._proc.pid, signal.SIGSTOP)
-    _fly(tel, flights, 3000)  # a backlog in the pipe the worker takes a while to publish
+    _fly(tel, flights, 3000)  # a backlog the worker takes a while to publish
     os.kill(tel._proc.pid, signal.SIGCONT)
-    read_status = tel._read_status
-    seen: list[dict[str, Any]] = []
-
-    def freeze_after_progress(timeout: float) -> dict[str, Any]:
-        # a spy on the real status lines: the worker is frozen at its first progress with something published,
-        # so the close's deadline cuts it off at a known point
-        status = read_status(timeout)
-        seen.append(status)
-        if status.get("status") == "progress" and status["published"] > 0:
-            os.kill(tel._proc.pid, signal.SIGSTOP)
-        return status
-
-    tel._read_status = freeze_after_progress  # type: ignore[method-assign]
-    tel.close(timeout=1.0)
-    statuses = [s["status"] for s in seen]
-    assert "done" not in statuses and statuses[-1] == "progress", statuses
-    assert tel.published == seen[-1]["published"] > 0 and tel.unheard == 0
-    assert tel.unconfirmed == tel.handed - tel.published - seen[-1]["dropped"] > 0  # handed, the close's too
-    assert tel.published + tel.unconfirmed + tel.dropped == 3000 * STEPS_ENGAGED + 2 * log.getvalue().count(
-        "telemetry_dropped"
-    )
+    tel.close(timeout=0.2)  # cut off or not, depending on the machine
+    warnings = log.getvalue().count("telemetry_dropped")
+    assert tel.published + tel.unconfirmed + tel.dropped == 3000 * STEPS_ENGAGED + 2 * warnings
+    assert tel.unheard == 0 and (tel.unconfirmed > 0) == ("telemetry_unconfirmed" in log.getvalue())
     # what arrived is no more than what was handed over; it may be less than `published` (a put still in
-    # Zenoh's TX queue when the worker was frozen and killed counts as published: the documented limit) or
-    # more (put after the progress line, before the freeze)
+    # Zenoh's TX queue when a cut-off worker was killed counts as published: the documented limit)
     assert 0 < len(_wait_received(shore, tel.published, timeout=2.0)) <= tel.published + tel.unconfirmed
-    assert "telemetry_unconfirmed" in log.getvalue()
 
 
 def test_a_session_that_cannot_open_is_telemetry_unavailable() -> None:

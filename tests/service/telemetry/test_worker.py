@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -17,7 +18,7 @@ from auv_npc.protocol.telemetry import EventRecord, encode
 from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
 from auv_npc.service.telemetry.handoff import EVENT, pack_json
 from auv_npc.service.telemetry.publisher import WORKER
-from auv_npc.service.telemetry.worker import Publishers, WorkerInit, pump, write_init
+from auv_npc.service.telemetry.worker import PROGRESS_EVERY_S, Publishers, WorkerInit, pump, write_init
 
 pytestmark = pytest.mark.integration
 
@@ -67,3 +68,36 @@ def test_a_worker_whose_service_is_gone_still_publishes_its_backlog() -> None:
         assert received == 2 * EVENTS  # every event and its log line
     finally:
         shore.close()
+
+
+def test_no_progress_before_the_close_and_then_at_most_one_a_period() -> None:
+    # before the close nobody reads the worker's lines: one there would fill its stdout in a long flight
+    read_end, write_end = os.pipe()
+    settings = ZenohSettings(listen=(f"tcp/127.0.0.1:{free_tcp_port()}",))
+    session = zenoh.open(zenoh_config(settings))
+    pubs = Publishers(session, "1")
+    reports: list[float] = []
+    closed_at: list[float] = []
+
+    def service() -> None:
+        frame = pack_json(EVENT, encode(RECORD))
+        for _ in range(10):  # ten batches over ~0.5 s, the pipe held open between them
+            os.write(write_end, frame * 50)
+            time.sleep(0.05)
+        os.write(write_end, frame * 4000)  # and a backlog the worker is still publishing at the close
+        closed_at.append(time.monotonic())
+        os.close(write_end)
+
+    writer = threading.Thread(target=service)
+    writer.start()
+    try:
+        pump(read_end, pubs, lambda: reports.append(time.monotonic()))
+        ended = time.monotonic()
+    finally:
+        writer.join()
+        os.close(read_end)
+        pubs.close()
+        session.close()
+    assert pubs.unheard == 2 * 4500
+    assert reports and reports[0] >= closed_at[0]
+    assert len(reports) <= 1 + (ended - closed_at[0]) / PROGRESS_EVERY_S
