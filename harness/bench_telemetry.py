@@ -75,7 +75,7 @@ def loop_latency(out: Path, clock: str) -> dict[str, object]:
     """
     runs: dict[str, list[float]] = {"off": [], "on": []}
     speeds: dict[str, list[float]] = {"off": [], "on": []}
-    drops: list[int] = []
+    drops: list[int | None] = []
     kept: list[str] = []  # recorded / published of each run with telemetry on
     if clock == "realtime":
         sitl_args, mission = ["--clock", "realtime", "--speedup", "5"], "120"
@@ -97,8 +97,8 @@ def loop_latency(out: Path, clock: str) -> dict[str, object]:
                     )
                 finally:
                     stop_recorder(rec)
-                lost = [int(metrics[k]) for k in ("telemetry_dropped", "telemetry_unconfirmed")]  # type: ignore[call-overload]
-                drops.append(sum(lost))
+                lost = [metrics[k] for k in ("telemetry_dropped", "telemetry_unconfirmed")]
+                drops.append(None if None in lost else sum(int(x) for x in lost))  # type: ignore[arg-type]
                 kept.append(f"{_recorded(run_dir / 'run.mcap')}/{metrics['telemetry_published']}")
             runs[mode].append(float(metrics["latency_us_p99"]))  # type: ignore[arg-type]
             speeds[mode].append(float(sitl["speed_x"]))  # type: ignore[arg-type]

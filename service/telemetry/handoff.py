@@ -29,6 +29,7 @@ ESTIMATED, HAS_ESTIMATE_STD, HAS_INNOVATION, HAS_INNOVATION_STD = (1 << i for i 
 # innovation, its std; disturbance, input gain, timing
 _STEP = struct.Struct("<BH d 8d 3d d 3d 3d 4i 3d d 3d 3d d 6d d 3d 3d 2d 4q q 6d 6d 6d 6d 3d 3d 2d")
 _HEADER = struct.Struct("<BI")  # kind, length of the JSON that follows
+MAX_JSON_BYTES = 16 << 20  # an event or the configuration is a few kB: a longer frame is a corrupt one
 STEP_SIZE = _STEP.size
 _ZEROS3 = (0.0, 0.0, 0.0)
 _ZEROS6 = (0.0,) * 6
@@ -244,7 +245,10 @@ def frames(
         elif kind in (EVENT, CONFIG):
             if at + _HEADER.size > n:
                 return
-            end = at + _HEADER.size + _HEADER.unpack_from(buf, at)[1]
+            length = _HEADER.unpack_from(buf, at)[1]
+            if length > MAX_JSON_BYTES:  # else the worker would wait for the rest of it for ever
+                raise ValueError(f"corrupt telemetry hand-off: a {length}-byte frame at byte {at}")
+            end = at + _HEADER.size + length
         else:
             raise ValueError(f"corrupt telemetry hand-off: frame kind {kind} at byte {at}")
         if end > n:

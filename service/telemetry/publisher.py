@@ -230,7 +230,11 @@ class ZenohTelemetry:
             assert self._proc.stdin is not None
             self._proc.stdin.close()
         if not self._dead:
-            self._finish(self._last_word(max(deadline, time.monotonic() + 0.1)))
+            last = self._last_word(max(deadline, time.monotonic() + 0.1))
+            if last.get("status") != "done" and self._proc.poll() is not None:
+                # it ended after the last look: all it wrote is in the pipe now, its "done" perhaps too
+                last = self._last_word(time.monotonic()) or last
+            self._finish(last)
         try:
             self._proc.wait(timeout=max(deadline - time.monotonic(), 1.0))
         except subprocess.TimeoutExpired:

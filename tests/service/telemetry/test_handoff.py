@@ -31,6 +31,7 @@ from auv_npc.service.scenarios import scenario
 from auv_npc.service.telemetry.handoff import (
     CONFIG,
     EVENT,
+    MAX_JSON_BYTES,
     STEP,
     frames,
     json_payload,
@@ -181,6 +182,8 @@ def test_frames_are_found_across_any_split_of_the_stream() -> None:
     assert len(list(frames(stream, 0, limit=3))) == 3
     with pytest.raises(ValueError, match="corrupt"):
         list(frames(b"\x09" + stream))
+    with pytest.raises(ValueError, match="corrupt"):  # a length no event or configuration has
+        list(frames(pack_json(EVENT, b"{}")[:1] + (MAX_JSON_BYTES + 1).to_bytes(4, "little")))
 
 
 def test_the_worker_loads_neither_the_controller_nor_numba_and_the_loop_side_no_zenoh_nor_orjson() -> None:
@@ -191,12 +194,10 @@ def test_the_worker_loads_neither_the_controller_nor_numba_and_the_loop_side_no_
     worker = subprocess.run([sys.executable, "-c", probe.format("worker")], capture_output=True, text=True)
     assert worker.stdout.strip() == "[]", worker.stderr  # zenoh too is imported only once the session opens
     loop_side = subprocess.run(
-        [sys.executable, "-c", probe.format("publisher")], capture_output=True, text=True
-    )
-    assert "zenoh" not in loop_side.stdout and "auv_npc.service.control" in loop_side.stdout, loop_side.stderr
-    orjson = subprocess.run(
         [sys.executable, "-c", probe.format("publisher").replace("'numba'", "'orjson'")],
         capture_output=True,
         text=True,
     )
-    assert "orjson" not in orjson.stdout, orjson.stderr  # only the worker formats floats
+    assert loop_side.returncode == 0, loop_side.stderr
+    assert "zenoh" not in loop_side.stdout and "auv_npc.service.control" in loop_side.stdout
+    assert "orjson" not in loop_side.stdout  # only the worker formats floats

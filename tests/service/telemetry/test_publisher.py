@@ -197,16 +197,17 @@ def test_close_is_bounded_even_when_the_worker_hangs(shore, flights) -> None:  #
     assert "telemetry_unconfirmed" in log.getvalue()
 
 
-# A worker that reads everything, says it published 90 messages once the pipe is closed, and then hangs: the
-# cut-off made certain, whatever the machine's load (the real worker's own progress is tested in test_worker).
+# A worker that says it published 90 messages, reads everything and then hangs: the cut-off made certain,
+# whatever the machine's load (its line waits in the pipe until the close reads it; the real worker's own
+# progress is tested in test_worker).
 HANGING_WORKER = """
 import json, os, sys, time
 from auv_npc.service.telemetry.worker import read_init
 read_init(0)
 print(json.dumps({"status": "ready"}), flush=True)
+print(json.dumps({"status": "progress", "published": 90, "dropped": 0, "unheard": 0}), flush=True)
 while os.read(0, 1 << 20):
     pass
-print(json.dumps({"status": "progress", "published": 90, "dropped": 0, "unheard": 0}), flush=True)
 time.sleep(60)
 """
 
@@ -237,7 +238,8 @@ def test_the_real_worker_cut_off_or_not_accounts_for_every_message(shore, flight
     assert tel.unheard == 0 and (tel.unconfirmed > 0) == ("telemetry_unconfirmed" in log.getvalue())
     # what arrived is no more than what was handed over; it may be less than `published` (a put still in
     # Zenoh's TX queue when a cut-off worker was killed counts as published: the documented limit)
-    assert 0 < len(_wait_received(shore, tel.published, timeout=2.0)) <= tel.published + tel.unconfirmed
+    received = len(_wait_received(shore, tel.published, timeout=2.0))
+    assert received <= tel.published + tel.unconfirmed and (received > 0 or tel.published == 0)
 
 
 def test_a_session_that_cannot_open_is_telemetry_unavailable() -> None:

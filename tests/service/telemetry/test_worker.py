@@ -84,7 +84,7 @@ def test_no_progress_before_the_close_and_then_at_most_one_a_period() -> None:
         for _ in range(10):  # ten batches over ~0.5 s, the pipe held open between them
             os.write(write_end, frame * 50)
             time.sleep(0.05)
-        os.write(write_end, frame * 4000)  # and a backlog the worker is still publishing at the close
+        os.write(write_end, frame * 20_000)  # and a backlog the worker is still publishing at the close
         closed_at.append(time.monotonic())
         os.close(write_end)
 
@@ -94,10 +94,10 @@ def test_no_progress_before_the_close_and_then_at_most_one_a_period() -> None:
         pump(read_end, pubs, lambda: reports.append(time.monotonic()))
         ended = time.monotonic()
     finally:
-        writer.join()
-        os.close(read_end)
+        os.close(read_end)  # first: a writer stuck on a full pipe after a failure gets EPIPE, not a hang
+        writer.join(30)
         pubs.close()
         session.close()
-    assert pubs.unheard == 2 * 4500
+    assert pubs.unheard == 2 * 20_500
     assert reports and reports[0] >= closed_at[0]
     assert len(reports) <= 1 + (ended - closed_at[0]) / PROGRESS_EVERY_S
