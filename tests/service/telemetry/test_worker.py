@@ -16,6 +16,7 @@ import zenoh
 from auv_npc.harness.launch import free_tcp_port
 from auv_npc.protocol.telemetry import EventRecord, encode
 from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
+from auv_npc.service.telemetry import worker
 from auv_npc.service.telemetry.handoff import EVENT, pack_json
 from auv_npc.service.telemetry.publisher import WORKER
 from auv_npc.service.telemetry.worker import PROGRESS_EVERY_S, Publishers, WorkerInit, pump, write_init
@@ -101,3 +102,27 @@ def test_no_progress_before_the_close_and_then_at_most_one_a_period() -> None:
     assert pubs.unheard == 2 * 20_500
     assert reports and reports[0] >= closed_at[0]
     assert len(reports) <= 1 + (ended - closed_at[0]) / PROGRESS_EVERY_S
+
+
+def test_the_close_is_seen_behind_a_full_read_ahead(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a read-ahead far smaller than what waits in the pipe: the worker must see the close (POLLHUP) while most
+    # of it is still unread, not only once it has read to the end
+    monkeypatch.setattr(worker, "MAX_BACKLOG", 8 << 10)
+    monkeypatch.setattr(worker, "READ_SIZE", 4 << 10)
+    frame = pack_json(EVENT, encode(RECORD))
+    count = (60 << 10) // len(frame)  # within the 64 KiB a pipe holds: written whole before the pump reads
+    read_end, write_end = os.pipe()
+    os.write(write_end, frame * count)
+    os.close(write_end)
+    session = zenoh.open(zenoh_config(ZenohSettings(listen=(f"tcp/127.0.0.1:{free_tcp_port()}",))))
+    pubs = Publishers(session, "1")
+    reports: list[int] = []
+    try:
+        pump(read_end, pubs, lambda: reports.append(pubs.unheard))
+    finally:
+        os.close(read_end)
+        pubs.close()
+        session.close()
+    assert pubs.unheard == 2 * count
+    unread_at_eof = count - ((8 << 10) + (4 << 10)) // len(frame)  # published by the time EOF is read
+    assert reports and reports[0] < 2 * unread_at_eof
