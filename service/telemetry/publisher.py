@@ -93,7 +93,7 @@ class ZenohTelemetry:
         try:
             write_init(self._proc.stdin, WorkerInit(settings, vehicle))
             status = self._read_status(START_TIMEOUT_S)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             self._kill()
             raise TelemetryUnavailable(f"telemetry worker did not start: {exc}") from None
         if status.get("status") != "ready":
@@ -283,7 +283,10 @@ class ZenohTelemetry:
                 raise OSError(f"the telemetry worker exited ({self._proc.wait()})")
             self._status += chunk
         line, self._status = self._status.split(b"\n", 1)
-        return json.loads(line)
+        status = json.loads(line)
+        if not isinstance(status, dict):  # a ValueError like any other unreadable line: never a crash at exit
+            raise ValueError(f"not a status from the telemetry worker: {line[:80]!r}")
+        return status
 
     def _kill(self) -> None:
         if self._proc.poll() is None:

@@ -263,3 +263,11 @@ def test_a_step_that_cannot_be_packed_is_dropped_not_raised(shore, flights) -> N
     tel.publish_step(state, eta, flight, {**LINK, "bad_frames": 2**70})  # past 64 bits
     tel.close()
     assert tel.dropped == 2 * STEPS_ENGAGED
+
+
+def test_a_worker_that_says_something_else_is_telemetry_unavailable(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    # its first line is JSON but not a status: one clear error at start, never a traceback
+    says = "from auv_npc.service.telemetry.worker import read_init\nread_init(0)\nprint('[1, 2]', flush=True)"
+    monkeypatch.setattr(publisher, "WORKER", [sys.executable, "-c", says])
+    with pytest.raises(TelemetryUnavailable, match="not a status"):
+        ZenohTelemetry(ZenohSettings(), "1", scenario("paper-circle").path, 2.0, EventLog(io.StringIO()))
