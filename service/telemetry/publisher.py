@@ -263,8 +263,9 @@ class ZenohTelemetry:
         self.unconfirmed += missing
         exit_code = self._proc.poll()
         if exit_code is not None:  # it died before its last word
-            message = f"telemetry worker exited ({exit_code}) before it finished; what it had not reported"
-            self._events.emit("error", "telemetry_lost", message + " is unconfirmed", unconfirmed=missing)
+            message = f"telemetry worker exited ({exit_code}) before it finished; what it had not reported "
+            message += "is unconfirmed"
+            self._events.emit("error", "telemetry_lost", message, unconfirmed=missing)
         elif missing:
             message = "telemetry worker did not finish in time; what it had not yet published is unconfirmed"
             fields = {"published": self.published, "unconfirmed": self.unconfirmed}

@@ -127,11 +127,8 @@ class StepEncoder:
             floats += (s.weight_norm, *s.identifier_error, *s.filtered_error)
             estimate = _estimate_floats(s)
             floats += estimate
-        try:
-            if not math.isfinite(sum(floats)):  # a NaN or an infinity (or finite values whose sum overflows)
-                raise ValueError("not finite")
-            r = orjson.dumps(floats)[1:-1].decode().split(",")  # each float formatted once, in one call
-        except (TypeError, ValueError):  # orjson.JSONEncodeError is a TypeError: e.g. a numpy float
+        r = _float_texts(floats)
+        if r is None:
             return [(topic, _encoded(record)) for topic, record in step_records(self.vehicle, s, counts)]
         tw = (r[0], r[1])
         at = _FIXED
@@ -163,6 +160,16 @@ class StepEncoder:
         pose = (stamp["sec"], stamp["nsec"], *r[11:18])
         out += [("link", link), ("pose", POSE % pose), ("tf", self._transform % pose)]
         return [(topic, text.encode()) for topic, text in out]
+
+
+def _float_texts(floats: list[float]) -> list[str] | None:
+    """Each float's JSON text, formatted once in one call; None when the fast way cannot take them all."""
+    if not math.isfinite(sum(floats)):  # a NaN or an infinity (or finite values whose sum overflows)
+        return None
+    try:
+        return orjson.dumps(floats)[1:-1].decode().split(",")
+    except TypeError:  # orjson.JSONEncodeError is one: a value that is not a plain float, e.g. numpy's
+        return None
 
 
 def _estimate_floats(s: StepSample) -> list[float]:
