@@ -66,7 +66,17 @@ def _draw_run_figures(out: Path) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # said by the subcommand that was given them, so that its --help is the one pointed to
+        command = " ".join(
+            ["auv-npc", *(getattr(args, d) for d in ("command", "bench", "action") if getattr(args, d, None))]
+        )
+        print(
+            f"{command}: error: unrecognized arguments: {' '.join(extra)} (see {command} --help)",
+            file=sys.stderr,
+        )
+        return 2
     handler: Handler = args.handler
     try:
         return handler(args)
@@ -76,6 +86,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as exc:  # bad settings and inputs reach here with a message meant for the user
         print(f"auv-npc: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # the machine's, not the command line's (a disk full, a folder gone mid-run)
+        print(f"auv-npc: error: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

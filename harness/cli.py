@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
+from auv_npc.protocol.output_paths import ready_folder
 from auv_npc.service.settings import PRESET_NAMES
 
 SCENARIO_NAMES = ("paper-circle",)
@@ -15,15 +17,22 @@ def _add_out(parser: Any, default: str) -> None:
     parser.add_argument("--out", default=default, metavar="DIR", help="output folder (default: %(default)s)")
 
 
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
 def _positive(text: str) -> float:
-    value = float(text)
+    value = _number(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
 
 
 def _non_negative(text: str) -> float:
-    value = float(text)
+    value = _number(text)
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
     return value
@@ -94,18 +103,21 @@ def _add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
 def _simulate(args: argparse.Namespace) -> int:
     from auv_npc.harness.commands import run_simulate
 
+    ready_folder(Path(args.out))
     return run_simulate(args)
 
 
 def _demo(args: argparse.Namespace) -> int:
     from auv_npc.harness.commands import run_demo
 
+    ready_folder(Path(args.out))
     return run_demo(args)
 
 
 def _bench(args: argparse.Namespace) -> int:
     from auv_npc.harness.bench import run_bench
 
+    ready_folder(Path(args.out))
     return run_bench(args)
 
 

@@ -13,9 +13,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         "serve",
         help="the guidance service: flies a vehicle over MAVLink",
         description="Connect to a vehicle (or the SITL), check it, and fly the mission with the NN "
-        "predictive controller. Never arms unless --arm; neutral on stale state and on exit; no "
-        "MANUAL_CONTROL at all while not engaged. Settings come from --config FILE (TOML, the same "
-        "names) with the command line on top.",
+        "predictive controller. Never arms unless told to (--arm, or arm = true in the config file); "
+        "neutral on stale state and on exit; no MANUAL_CONTROL at all while not engaged. Settings come "
+        "from --config FILE (TOML: the settings' names, as in deploy/serve.toml, which some options spell "
+        "otherwise, e.g. rate_hz for --rate) with the command line on top.",
     )
     add_serve_options(p)
     p.set_defaults(handler=run)
@@ -23,8 +24,12 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from auv_npc.protocol.output_paths import ready_folder
     from auv_npc.service.events import EventLog
     from auv_npc.service.run import serve
     from auv_npc.service.settings import config_from_args
 
-    return serve(config_from_args(args), EventLog())  # every value is checked before the link opens
+    config = config_from_args(args)  # every value is checked before the link opens, and the folder made
+    if config.out is not None:
+        ready_folder(config.out)
+    return serve(config, EventLog())

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auv_npc.protocol.output_paths import ready_file, ready_folder
 from auv_npc.protocol.settings import add_options, load, positive, setting
 from auv_npc.protocol.telemetry import key_chunk_problem, vehicle_keys
 from auv_npc.protocol.zenoh_session import ZenohSettings
@@ -50,8 +51,8 @@ def add_parsers(sub: Any) -> None:
     p = sub.add_parser(
         "plot",
         help="figures from an MCAP recording",
-        description="errors.png, wrench.png, path.png, link.png and identifier.png from a recording alone (a "
-        "file cut short is read up to its cut).",
+        description="errors.png, wrench.png, path.png, link.png, identifier.png and estimate.png from a "
+        "recording alone (a file cut short is read up to its cut).",
     )
     p.add_argument("file", metavar="FILE.mcap")
     p.add_argument("--out", required=True, metavar="DIR")
@@ -73,7 +74,7 @@ def _record(args: argparse.Namespace) -> int:
     from auv_npc.shore.recorder import run_recorder
 
     s: RecordSettings = load(RecordSettings, None, args, "command line")
-    return run_recorder(s.out, s.key, s.zenoh, s.duration)
+    return run_recorder(ready_file(s.out), s.key, s.zenoh, s.duration)
 
 
 def _monitor(args: argparse.Namespace) -> int:
@@ -86,7 +87,7 @@ def _monitor(args: argparse.Namespace) -> int:
 def _plot(args: argparse.Namespace) -> int:
     from auv_npc.shore.plot import plot_recording
 
-    for figure in plot_recording(Path(args.file), Path(args.out), args.vehicle):
+    for figure in plot_recording(Path(args.file), ready_folder(Path(args.out)), args.vehicle):
         print(f"wrote {figure}")
     return 0
 
@@ -94,4 +95,4 @@ def _plot(args: argparse.Namespace) -> int:
 def _recover(args: argparse.Namespace) -> int:
     from auv_npc.shore.recover import run_recover
 
-    return run_recover(Path(args.src), Path(args.dst))
+    return run_recover(Path(args.src), ready_file(Path(args.dst), "OUT"))

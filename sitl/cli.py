@@ -7,6 +7,7 @@ import json
 import logging
 from typing import Any
 
+from auv_npc.protocol.output_paths import ready_folder
 from auv_npc.protocol.settings import add_options, load
 from auv_npc.sitl.settings import SitlConfig
 
@@ -27,6 +28,8 @@ def run(args: argparse.Namespace) -> int:
     from auv_npc.sitl.server import SitlServer
 
     config: SitlConfig = load(SitlConfig, None, args, "command line")
+    if config.out is not None:
+        ready_folder(config.out)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s sitl: %(message)s")
     report = SitlServer(config).run()
     keys = ("clock", "sim_time_s", "wall_time_s", "missed_deadlines", "commands_applied", "commands_ignored")

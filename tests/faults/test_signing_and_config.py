@@ -80,6 +80,13 @@ BAD = [
     (["--preset", "fastest"], None, "invalid choice: 'fastest'"),
     (["--signing-key-file", "{missing}"], None, "cannot read the signing key file"),
     (["--delay", "0.07"], None, "is not a whole number of control periods"),
+    (["--out", "/proc/auv-npc-x"], None, "--out /proc/auv-npc-x: cannot create the folder"),
+    (
+        ["--config", "{cfg}"],
+        'out = "{cfg}"\n',
+        "a file of that name is in the way",
+    ),  # found before, not after
+    (["--config", "{cfg}"], "rate = 10\n", "unknown setting rate (--rate is rate_hz in a file)"),
 ]
 
 
@@ -89,7 +96,7 @@ def test_every_bad_option_is_one_line_exit_2_fast_and_the_vehicle_untouched(
 ) -> None:
     cfg = tmp_path / "serve.toml"
     if toml is not None:
-        cfg.write_text(toml)
+        cfg.write_text(toml.format(cfg=cfg))
     port = free_udp_port()
     sitl = start(
         ["sitl", "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(tmp_path)], tmp_path / "sitl.log"

@@ -1,0 +1,38 @@
+import pytest
+
+from auv_npc.cli.main import main
+
+
+@pytest.mark.parametrize(
+    ("argv", "command"),
+    [
+        (["kernels", "status", "--bogus"], "auv-npc kernels status"),
+        (["monitor", "--bogus"], "auv-npc monitor"),
+        (["bench", "control", "--bogus"], "auv-npc bench control"),
+    ],
+)
+def test_an_unknown_option_is_one_line_that_points_to_its_subcommands_help(
+    argv: list[str], command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"{command}: error: unrecognized arguments: --bogus (see {command} --help)"]
+
+
+def test_a_folder_that_cannot_be_made_stops_the_command_before_it_starts(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["simulate", "--duration", "1", "--out", "/proc/auv-npc-x"]) == 2
+    captured = capsys.readouterr()
+    assert (
+        captured.err.strip()
+        == "auv-npc: error: --out /proc/auv-npc-x: cannot create the folder (No such file or directory)"
+    )
+    assert "%" not in captured.err + captured.out  # no progress: the run never started
+
+
+def test_a_bad_number_is_named_as_such(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["simulate", "--duration", "abc"])
+    assert exit_.value.code == 2
+    assert "argument --duration: 'abc' is not a number" in capsys.readouterr().err
