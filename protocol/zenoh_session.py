@@ -108,6 +108,33 @@ def zenoh_config(settings: ZenohSettings) -> Any:
     return c
 
 
+def open_session(settings: ZenohSettings) -> Any:
+    """A Zenoh session, or one ValueError line saying why not (e.g. a router that cannot be reached)."""
+    import zenoh
+
+    try:
+        return zenoh.open(zenoh_config(settings))
+    except zenoh.ZError as exc:
+        raise ValueError(f"zenoh: {zenoh_problem(exc)}") from None
+
+
+def checked_key_expr(text: str, what: str = "--key") -> str:
+    """`text` if Zenoh takes it as a key expression, else one ValueError line saying why."""
+    import zenoh
+
+    try:
+        zenoh.KeyExpr(text)
+    except zenoh.ZError as exc:
+        raise ValueError(f"{what} {text!r}: {zenoh_problem(exc)}") from None
+    return text
+
+
+def zenoh_problem(exc: BaseException) -> str:
+    """Zenoh's message in one line, without the place in Zenoh's sources it comes from."""
+    text = str(exc).splitlines()[0] if str(exc).strip() else repr(exc)
+    return text.split(" at /", 1)[0].strip()
+
+
 def _endpoints_and_mode(c: Any, settings: ZenohSettings, mode: str, use_file: bool) -> None:
     """The settings' endpoints where given, else the file's where it has any, else the loopback hub."""
     c.insert_json5("mode", json.dumps(mode))

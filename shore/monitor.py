@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from auv_npc.protocol.telemetry import parse_key, vehicle_keys
-from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
+from auv_npc.protocol.zenoh_session import ZenohSettings, open_session
 
 EVENTS_SHOWN = 5
 REFRESH_S = 0.5
@@ -110,8 +110,6 @@ def _num(value: float | None, fmt: str) -> str:
 
 
 def run_monitor(settings: ZenohSettings, vehicle: str | None, duration: float | None) -> int:
-    import zenoh
-
     view = MonitorView(vehicle)
     inbox: deque[tuple[str, bytes, float]] = deque()
     stop = {"now": False}
@@ -121,7 +119,7 @@ def run_monitor(settings: ZenohSettings, vehicle: str | None, duration: float | 
 
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
-    session = zenoh.open(zenoh_config(settings))
+    session = open_session(settings)
     subscriber = session.declare_subscriber(
         vehicle_keys(vehicle), lambda s: inbox.append((str(s.key_expr), s.payload.to_bytes(), time.time()))
     )

@@ -18,7 +18,7 @@ from typing import Any
 from mcap.writer import CompressionType, Writer
 
 from auv_npc.protocol.telemetry import parse_key, schema_for_topic
-from auv_npc.protocol.zenoh_session import ZenohSettings, describe, zenoh_config
+from auv_npc.protocol.zenoh_session import ZenohSettings, checked_key_expr, describe, open_session
 
 FLUSH_EVERY_S = 1.0
 STATUS_EVERY_S = 5.0
@@ -132,8 +132,9 @@ def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: fl
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "command": " ".join(sys.argv),
     }
+    checked_key_expr(key_expr)
+    session = open_session(settings)  # before the file: a router out of reach leaves no empty recording
     recorder = McapRecorder(out, metadata)
-    session = zenoh.open(zenoh_config(settings))
     # Samples wait in Zenoh's own channel, not in a Python callback: receiving needs no GIL then, so a
     # recorder short of CPU (or busy compressing a chunk) does not make the publishers' queues overflow.
     subscriber = session.declare_subscriber(key_expr, zenoh.handlers.FifoChannel(RECEIVE_QUEUE))

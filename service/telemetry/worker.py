@@ -29,7 +29,7 @@ from typing import Any, BinaryIO
 from auv_npc.protocol.foxglove import FOXGLOVE_TOPICS, foxglove_log
 from auv_npc.protocol.settings import load
 from auv_npc.protocol.telemetry import RECORDS, EventRecord, encode, key
-from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config
+from auv_npc.protocol.zenoh_session import ZenohSettings, zenoh_config, zenoh_problem
 from auv_npc.service.telemetry.handoff import CONFIG, EVENT, STEP, frames, json_payload, unpack_step
 from auv_npc.service.telemetry.records import Counts
 
@@ -223,7 +223,7 @@ def main() -> int:
         session = zenoh.open(zenoh_config(init.zenoh))
         pubs = Publishers(session, init.vehicle)
     except Exception as exc:  # zenoh raises its own ZError for any session failure
-        _report(status="error", message=str(exc).splitlines()[0] if str(exc) else repr(exc))
+        _report(status="error", message=zenoh_problem(exc))
         return 1
     _wait_for_subscribers(session, pubs)
     _report(status="ready")

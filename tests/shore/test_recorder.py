@@ -2,6 +2,8 @@
 
 import json
 import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -108,3 +110,45 @@ def test_flush_happens_on_the_one_second_timer(tmp_path: Path) -> None:
     rec.drain()
     assert rec.stats.flushes == 1
     rec.close()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--key", "auv/**/$bad"], "--key 'auv/**/$bad': Invalid Key Expr"),
+        (["--zenoh-mode", "client", "--zenoh-connect", "tcp/127.0.0.1:1"], "zenoh: Unable to connect"),
+    ],
+)
+def test_a_recording_zenoh_refuses_is_one_line_and_leaves_no_file(
+    tmp_path: Path, args: list[str], message: str
+) -> None:
+    out = tmp_path / "r.mcap"
+    done = subprocess.run(
+        [sys.executable, "-m", "auv_npc.cli", "record", "--out", str(out), "--duration", "2", *args],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and message in lines[0], done.stderr
+    assert " at /" not in lines[0]  # Zenoh's place in its own sources is not the user's business
+    assert not out.exists()
+
+
+def test_record_and_recover_refuse_a_folder_for_a_file(tmp_path: Path) -> None:
+    for argv, message in (
+        (["record", "--out", str(tmp_path), "--duration", "1"], f"--out {tmp_path}: is a folder"),
+        (["mcap-recover", str(tmp_path / "in.mcap"), str(tmp_path)], f"OUT {tmp_path}: is a folder"),
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "auv_npc.cli", *argv],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+        assert (
+            done.returncode == 2
+            and done.stderr.strip() == f"auv-npc: error: {message}, a file name is needed"
+        )
