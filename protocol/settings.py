@@ -196,7 +196,9 @@ def _load(cls: type, values: dict[str, Any], cli: dict[str, Any], prefix: str, d
     unknown = sorted(set(values) - known)
     if unknown:
         where = f"[{prefix.rstrip('.')}] in {source}" if prefix else source
-        raise ValueError(f"{where}: unknown setting {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        hint = _file_names_of_options(cls, unknown)
+        known_text = ", ".join(sorted(known))
+        raise ValueError(f"{where}: unknown setting {', '.join(unknown)}{hint}; known: {known_text}")
     out: dict[str, Any] = {}
     for f in dataclasses.fields(cls):
         tp, key = hints[f.name], f"{prefix}{f.name}"
@@ -215,11 +217,29 @@ def _load(cls: type, values: dict[str, Any], cli: dict[str, Any], prefix: str, d
         if given is not None:
             out[f.name] = _coerce(given, tp)[1]
         value = out.get(f.name, f.default if f.default is not dataclasses.MISSING else f.default_factory())
-        _check(f, value, prefix, source)
+        _check(f, value, prefix, source if f.name in values and given is None else None)
     return cls(**out)
 
 
-def _check(f: dataclasses.Field[Any], value: Any, prefix: str, source: str) -> None:
+def _file_names_of_options(cls: type, unknown: list[str]) -> str:
+    """For a file key spelt like an option whose setting has another name (rate for --rate, i.e. rate_hz)."""
+    by_option: dict[str, dataclasses.Field[Any]] = {}
+    for f in dataclasses.fields(cls):
+        if not f.metadata.get("file_only"):
+            by_option[option_name(f).removeprefix("--").replace("-", "_")] = f
+    named = [(u, by_option[u]) for u in unknown if u in by_option]
+    if not named:
+        return ""
+    def in_file(f: dataclasses.Field[Any]) -> str:
+        if f.default is True or f.default is False:  # a flag: the value it sets
+            return f"{f.name} = {'false' if f.default else 'true'}"
+        return f.name
+
+    return " (" + "; ".join(f"{option_name(f)} is {in_file(f)} in a file" for _, f in named) + ")"
+
+
+def _check(f: dataclasses.Field[Any], value: Any, prefix: str, file: str | None) -> None:
+    """`file`: the file the value came from, None if from the command line or the default."""
     check, choices = f.metadata.get("check"), f.metadata.get("choices")
     if value is None:
         return
@@ -228,6 +248,8 @@ def _check(f: dataclasses.Field[Any], value: Any, prefix: str, source: str) -> N
         problem = f"must be one of {', '.join(choices)}"
     if problem:
         name = f"{prefix}{f.name}"
+        if file is not None:
+            raise ValueError(f"{file}: {name} = {_shown(value)}: {problem}")
         option = "" if f.metadata.get("file_only") else f" ({option_name(f)})"
         raise ValueError(f"{name}{option} = {_shown(value)}: {problem}")
 
@@ -236,7 +258,11 @@ def _shown(value: Any) -> str:
     return (
         " ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value)
         if isinstance(value, tuple)
-        else (f"{value:g}" if isinstance(value, float) else repr(value))
+        else (
+            f"{value:g}"
+            if isinstance(value, float)
+            else repr(str(value) if isinstance(value, Path) else value)
+        )
     )
 
 

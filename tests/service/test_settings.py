@@ -87,11 +87,6 @@ def test_bad_values_name_the_setting(argv: list[str], message: str) -> None:
         config_from_args(build_parser().parse_args(["serve", *argv]))
 
 
-def test_a_bad_value_in_the_file_names_the_file(tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"rate_hz \(--rate\) = -5: must be > 0"):
-        _load(tmp_path, "rate_hz = -5\n")
-
-
 def test_no_telemetry_and_code_built_configs_are_checked_too() -> None:
     assert config_from_args(build_parser().parse_args(["serve", "--no-telemetry"])).telemetry is False
     with pytest.raises(ValueError, match="rate"):
@@ -112,3 +107,24 @@ def test_the_published_settings_are_json_with_every_kind_of_value(tmp_path: Path
     config = _load(tmp_path, f'out = "{tmp_path}"\n[zenoh]\nconfig_file = "{zenoh_file}"\n')
     settings = json.loads(json.dumps(settings_of(config)))
     assert settings["zenoh"]["config_file"] == str(zenoh_file) and settings["out"] == str(tmp_path)
+
+
+def test_a_file_key_spelt_as_its_option_is_told_the_files_name(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"unknown setting rate \(--rate is rate_hz in a file\)"):
+        _load(tmp_path, "rate = 10\n")
+    with pytest.raises(ValueError, match=r"--no-telemetry is telemetry = false in a file"):
+        _load(tmp_path, "no_telemetry = true\n")
+
+
+def test_a_bad_value_in_the_file_names_the_file_not_the_option(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"config file .*s\.toml: zenoh\.mode = 'bogus': must be one of"):
+        _load(tmp_path, '[zenoh]\nmode = "bogus"\n')
+    with pytest.raises(ValueError, match=r"config file .*s\.toml: rate_hz = -1: must be > 0"):
+        _load(tmp_path, "rate_hz = -1\n")
+    with pytest.raises(ValueError, match=r"^rate_hz \(--rate\) = -2: must be > 0$"):  # the command line wins
+        _load(tmp_path, "rate_hz = -1\n", "--rate", "-2")
+
+
+def test_a_path_is_shown_as_the_path_given(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"= '/nonexistent\.json5': no such file"):
+        _load(tmp_path, "", "--zenoh-config", "/nonexistent.json5")
