@@ -31,8 +31,9 @@ def summary_line(metrics: dict[str, object]) -> str:
             f"({metrics['divergence_reason']})"
         )
     return (
-        f"{metrics['preset']}: rms position {metrics['rms_position_m']:.4f} m, "
-        f"rms heading {metrics['rms_heading_deg']:.3f} deg, max {metrics['max_position_error_m']:.4f} m, "
+        # three significant figures: on the nominal plant the errors are ~1e-5 m, which .4f shows as 0
+        f"{metrics['preset']}: rms position {metrics['rms_position_m']:.3g} m, "
+        f"rms heading {metrics['rms_heading_deg']:.3g} deg, max {metrics['max_position_error_m']:.3g} m, "
         f"settled at {metrics['settle_time_s']} s, step median {metrics['step_time_us_median']:.0f} us"
     )
 

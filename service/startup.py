@@ -82,10 +82,14 @@ class Startup:
         if self.fetch_mission:
             return StartupStep((ok, FetchMission()), event="sysid_ok_mission")
         if not self.arm:
-            note = Emit("info", "not_arming", "--arm not given: guidance starts once armed in MANUAL")
+            note = Emit(
+                "info",
+                "not_arming",
+                "not asked to arm (--arm, arm = true): guidance starts once armed in MANUAL",
+            )
             return StartupStep((ok, note), event="sysid_ok")
         self.acks, self.arm_deadline = set(), now + RETRY_S * MAX_TRIES + ARM_CONFIRM_S
-        arming = Emit("info", "arming", "setting MANUAL mode and arming (--arm)")
+        arming = Emit("info", "arming", "setting MANUAL mode and arming, as asked (--arm or arm = true)")
         commands = (SendCommand("mode", *set_mode(MODE_MANUAL)), SendCommand("arm", *arm_command(True)))
         return StartupStep((ok, arming, *commands), event="sysid_ok_arm")
 
@@ -122,6 +126,10 @@ class Startup:
         if not self.arm:
             return StartupStep((Emit("info", "mission_ready", "mission planned"),), event="mission_ready")
         self.acks, self.arm_deadline = set(), now + RETRY_S * MAX_TRIES + ARM_CONFIRM_S
-        arming = Emit("info", "arming", "mission planned: setting MANUAL mode and arming (--arm)")
+        arming = Emit(
+            "info",
+            "arming",
+            "mission planned: setting MANUAL mode and arming, as asked (--arm or arm = true)",
+        )
         commands = (SendCommand("mode", *set_mode(MODE_MANUAL)), SendCommand("arm", *arm_command(True)))
         return StartupStep((arming, *commands), event="mission_ready_arm")

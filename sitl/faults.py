@@ -10,6 +10,7 @@ Pure: state messages in, state messages out.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 from auv_npc.protocol.messages import Attitude, LocalPositionNed, Message
@@ -31,6 +32,8 @@ def parse_injection(text: str) -> Injection:
         t = float(at)
     except ValueError:
         raise ValueError(f"fault {text!r}: {at!r} is not a time in seconds") from None
+    if not (t >= 0 and math.isfinite(t)):  # a fault before the start or never would silently not happen
+        raise ValueError(f"fault {text!r}: the time must be >= 0 s and finite")
     return Injection(kind, t)
 
 
