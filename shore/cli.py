@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auv_npc.protocol.output_paths import ready_file, ready_folder
+from auv_npc.protocol.output_paths import ready_file
 from auv_npc.protocol.settings import add_options, load, positive, setting
 from auv_npc.protocol.telemetry import key_chunk_problem, vehicle_keys
 from auv_npc.protocol.zenoh_session import ZenohSettings
@@ -87,7 +87,7 @@ def _monitor(args: argparse.Namespace) -> int:
 def _plot(args: argparse.Namespace) -> int:
     from auv_npc.shore.plot import plot_recording
 
-    for figure in plot_recording(Path(args.file), ready_folder(Path(args.out)), args.vehicle):
+    for figure in plot_recording(Path(args.file), Path(args.out), args.vehicle):
         print(f"wrote {figure}")
     return 0
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from auv_npc.protocol.output_paths import ready_folder
 from auv_npc.protocol.telemetry import key, parse_key
 from auv_npc.shore.figures import plot_errors, plot_estimate, plot_path, plot_series, plot_wrench
 from auv_npc.shore.mcapio import Contents, read
@@ -39,13 +40,15 @@ def _column(values: list) -> np.ndarray:  # type: ignore[type-arg]
 
 def plot_recording(path: Path, out: Path, vehicle: str | None = None) -> list[Path]:
     contents = read(path)
+    if not contents.schemas and not contents.channels and not contents.messages:
+        raise ValueError(f"{path}: no MCAP records could be read ({contents.stopped_at or 'empty'})")
     vehicles = _vehicles(contents)
     if not vehicles:
         raise ValueError(f"{path}: no auv/<vehicle>/... channels in the recording")
     vid = vehicle or vehicles[0]
     if vid not in vehicles:
         raise ValueError(f"{path}: no vehicle {vid!r}; it has {', '.join(vehicles)}")
-    out.mkdir(parents=True, exist_ok=True)
+    ready_folder(out)  # after the recording is known good, before any figure is drawn
     title = f"vehicle {vid} (from {path.name})"
     figures: list[Path] = []
     t_ref, (ref_eta, ref_err) = _series(contents, key(vid, "reference"), "eta", "error")
