@@ -140,7 +140,8 @@ def add_options(parser: argparse.ArgumentParser, cls: type, dest: str = "") -> N
         inner, _ = _optional(tp)
         kwargs: dict[str, Any] = {"dest": f"{dest}{f.name}", "default": None, "help": _help(f, inner)}
         if inner is bool:
-            kwargs["action"] = "store_false" if f.default is True else "store_true"
+            # --x/--no-x for a flag off by default: the command line can undo a file's x = true
+            kwargs["action"] = "store_false" if f.default is True else argparse.BooleanOptionalAction
         elif typing.get_origin(inner) is tuple:
             args = typing.get_args(inner)
             item = args[0] if args[0] is not Path else str

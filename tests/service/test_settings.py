@@ -128,3 +128,10 @@ def test_a_bad_value_in_the_file_names_the_file_not_the_option(tmp_path: Path) -
 def test_a_path_is_shown_as_the_path_given(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"= '/nonexistent\.json5': no such file"):
         _load(tmp_path, "", "--zenoh-config", "/nonexistent.json5")
+
+
+def test_the_command_line_can_undo_a_files_arm_true(tmp_path: Path) -> None:
+    assert _load(tmp_path, "arm = true\n").arm is True
+    assert _load(tmp_path, "arm = true\n", "--no-arm").arm is False  # the command line wins, both ways
+    assert _load(tmp_path, "", "--arm").arm is True
+    assert _load(tmp_path, "").arm is False
