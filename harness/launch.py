@@ -105,6 +105,11 @@ def start_pair(
     return sitl, service
 
 
+def run_cli(args: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
+    """One `auv-npc` command run to its end, its output captured as text."""
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=timeout, check=False)
+
+
 def read_json(path: Path) -> dict[str, object]:
     return json.loads(path.read_text())
 

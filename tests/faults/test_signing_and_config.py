@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from auv_npc.harness.launch import free_udp_port, read_json, start
+from auv_npc.harness.launch import free_udp_port, read_json, run_cli, start
 from tests.faults.conftest import lockstep, no_traceback
 
 pytestmark = pytest.mark.integration
@@ -106,13 +104,7 @@ def test_every_bad_option_is_one_line_exit_2_fast_and_the_vehicle_untouched(
         argv = [a.format(cfg=cfg, missing=tmp_path / "none.key") for a in argv]
         args = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", "--arm", "--no-telemetry", *argv]
         t0 = time.monotonic()
-        done = subprocess.run(
-            [sys.executable, "-m", "auv_npc.cli", *args],
-            capture_output=True,
-            text=True,
-            timeout=30,
-            check=False,
-        )
+        done = run_cli(args, timeout=30)
         elapsed = time.monotonic() - t0
     finally:
         sitl.stop()

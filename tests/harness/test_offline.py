@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from auv_npc.harness.commands import offline_config
+from auv_npc.harness.launch import run_cli
 from auv_npc.harness.offline import PlantOptions, simulate
 from auv_npc.service.control import preset
 from auv_npc.service.scenarios import scenario
@@ -112,9 +113,7 @@ def test_bench_control_writes_every_row(tmp_path: Path) -> None:
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "auv_npc.cli", *args], capture_output=True, text=True, timeout=120, check=False
-    )
+    return run_cli(list(args), timeout=120)
 
 
 def test_anchored_is_the_first_releases_default_to_the_bit() -> None:

@@ -2,14 +2,13 @@
 
 import json
 import shutil
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 
+from auv_npc.harness.launch import run_cli
 from auv_npc.protocol.telemetry import StateRecord, encode
 from auv_npc.shore.mcapio import read
 from auv_npc.shore.recorder import McapRecorder
@@ -123,13 +122,7 @@ def test_a_recording_zenoh_refuses_is_one_line_and_leaves_no_file(
     tmp_path: Path, args: list[str], message: str
 ) -> None:
     out = tmp_path / "r.mcap"
-    done = subprocess.run(
-        [sys.executable, "-m", "auv_npc.cli", "record", "--out", str(out), "--duration", "2", *args],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
+    done = run_cli(["record", "--out", str(out), "--duration", "2", *args])
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 2 and len(lines) == 1 and message in lines[0], done.stderr
     assert " at /" not in lines[0]  # Zenoh's place in its own sources is not the user's business
@@ -141,13 +134,7 @@ def test_record_and_recover_refuse_a_folder_for_a_file(tmp_path: Path) -> None:
         (["record", "--out", str(tmp_path), "--duration", "1"], f"--out {tmp_path}: is a folder"),
         (["mcap-recover", str(tmp_path / "in.mcap"), str(tmp_path)], f"OUT {tmp_path}: is a folder"),
     ):
-        done = subprocess.run(
-            [sys.executable, "-m", "auv_npc.cli", *argv],
-            capture_output=True,
-            text=True,
-            timeout=60,
-            check=False,
-        )
+        done = run_cli(argv)
         assert (
             done.returncode == 2
             and done.stderr.strip() == f"auv-npc: error: {message}, a file name is needed"
