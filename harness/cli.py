@@ -103,8 +103,7 @@ def _add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
 def _simulate(args: argparse.Namespace) -> int:
     from auv_npc.harness.commands import run_simulate
 
-    ready_folder(Path(args.out))
-    return run_simulate(args)
+    return run_simulate(args)  # which makes --out ready once its own options are checked
 
 
 def _demo(args: argparse.Namespace) -> int:

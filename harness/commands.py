@@ -8,6 +8,7 @@ from pathlib import Path
 
 from auv_npc.harness.launch import fly, start_recorder, stop_recorder
 from auv_npc.harness.offline import PlantOptions, SimResult, simulate, write_outputs
+from auv_npc.protocol.output_paths import ready_folder
 from auv_npc.protocol.vehicle_profile import load_profile
 from auv_npc.service.control import ControllerConfig, preset
 from auv_npc.service.pilot import profile_damping
@@ -85,10 +86,10 @@ def plant_from_args(args: argparse.Namespace) -> PlantOptions:
 
 def run_simulate(args: argparse.Namespace) -> int:
     plant = plant_from_args(args)
+    out = ready_folder(Path(args.out))
     result = run_offline(
         args.preset, args.delay, args.duration, args.scenario, plant=plant, estimator=not args.no_estimator
     )
-    out = Path(args.out)
     metrics = write_outputs(result, out)
     print(file=sys.stderr)
     print(summary_line(metrics))

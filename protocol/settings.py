@@ -223,20 +223,25 @@ def _load(cls: type, values: dict[str, Any], cli: dict[str, Any], prefix: str, d
 
 
 def _file_names_of_options(cls: type, unknown: list[str]) -> str:
-    """For a file key spelt like an option whose setting has another name (rate for --rate, i.e. rate_hz)."""
-    by_option: dict[str, dataclasses.Field[Any]] = {}
+    """For a file key spelt like an option whose setting has another name: rate for --rate (rate_hz),
+    zenoh_connect for --zenoh-connect (connect in [zenoh])."""
+    hints = typing.get_type_hints(cls)
+    by_option: dict[str, str] = {}
     for f in dataclasses.fields(cls):
-        if not f.metadata.get("file_only"):
-            by_option[option_name(f).removeprefix("--").replace("-", "_")] = f
-    named = [(u, by_option[u]) for u in unknown if u in by_option]
-    if not named:
-        return ""
-    def in_file(f: dataclasses.Field[Any]) -> str:
-        if f.default is True or f.default is False:  # a flag: the value it sets
-            return f"{f.name} = {'false' if f.default else 'true'}"
-        return f.name
+        tp = hints[f.name]
+        inner = [(g, f"[{f.name}] ") for g in dataclasses.fields(tp)] if dataclasses.is_dataclass(tp) else []
+        for g, table in inner or [(f, "")]:
+            if not g.metadata.get("file_only"):
+                said = f"{option_name(g)} is {table}{_in_file(g)}"
+                by_option[option_name(g).removeprefix("--").replace("-", "_")] = said
+    named = [by_option[u] for u in unknown if u in by_option]
+    return " (" + "; ".join(f"{n} in a file" for n in named) + ")" if named else ""
 
-    return " (" + "; ".join(f"{option_name(f)} is {in_file(f)} in a file" for _, f in named) + ")"
+
+def _in_file(f: dataclasses.Field[Any]) -> str:
+    if f.default is True or f.default is False:  # a flag: the value it sets
+        return f"{f.name} = {'false' if f.default else 'true'}"
+    return f.name
 
 
 def _check(f: dataclasses.Field[Any], value: Any, prefix: str, file: str | None) -> None:
@@ -273,4 +278,4 @@ def validate(instance: Any) -> None:
         value = getattr(instance, f.name)
         if dataclasses.is_dataclass(value):
             continue  # validated by its own __post_init__
-        _check(f, value, "", "settings")
+        _check(f, value, "", None)

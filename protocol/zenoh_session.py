@@ -125,7 +125,7 @@ def checked_key_expr(text: str, what: str = "--key") -> str:
     try:
         zenoh.KeyExpr(text)
     except zenoh.ZError as exc:
-        raise ValueError(f"{what} {text!r}: {zenoh_problem(exc)}") from None
+        raise ValueError(f"{what}: {zenoh_problem(exc)}") from None  # Zenoh's message quotes the key
     return text
 
 

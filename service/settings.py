@@ -64,7 +64,10 @@ class ServiceConfig:
         "when the pilot hands back: resume the mission where it has got to, or restart it",
         choices=("resume", "restart"),
     )
-    arm: bool = setting(False, "set MANUAL mode and arm the vehicle (never done unless asked)")
+    arm: bool = setting(
+        False,
+        "set MANUAL mode and arm the vehicle (never done unless asked; --no-arm undoes a file's arm = true)",
+    )
     duration: float | None = setting(
         None, "stop after this much vehicle time from the first state, s", check=positive, metavar="S"
     )

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auv_npc.protocol.output_paths import ready_file
 from auv_npc.protocol.settings import add_options, load, positive, setting
 from auv_npc.protocol.telemetry import key_chunk_problem, vehicle_keys
 from auv_npc.protocol.zenoh_session import ZenohSettings
@@ -74,7 +73,7 @@ def _record(args: argparse.Namespace) -> int:
     from auv_npc.shore.recorder import run_recorder
 
     s: RecordSettings = load(RecordSettings, None, args, "command line")
-    return run_recorder(ready_file(s.out), s.key, s.zenoh, s.duration)
+    return run_recorder(s.out, s.key, s.zenoh, s.duration)
 
 
 def _monitor(args: argparse.Namespace) -> int:
@@ -95,4 +94,4 @@ def _plot(args: argparse.Namespace) -> int:
 def _recover(args: argparse.Namespace) -> int:
     from auv_npc.shore.recover import run_recover
 
-    return run_recover(Path(args.src), ready_file(Path(args.dst), "OUT"))
+    return run_recover(Path(args.src), Path(args.dst))

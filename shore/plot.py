@@ -40,8 +40,10 @@ def _column(values: list) -> np.ndarray:  # type: ignore[type-arg]
 
 def plot_recording(path: Path, out: Path, vehicle: str | None = None) -> list[Path]:
     contents = read(path)
-    if not contents.schemas and not contents.channels and not contents.messages:
-        raise ValueError(f"{path}: no MCAP records could be read ({contents.stopped_at or 'empty'})")
+    if contents.stopped_at and not (
+        contents.schemas or contents.channels or contents.messages or contents.metadata
+    ):
+        raise ValueError(f"{path}: no MCAP records could be read ({contents.stopped_at})")
     vehicles = _vehicles(contents)
     if not vehicles:
         raise ValueError(f"{path}: no auv/<vehicle>/... channels in the recording")

@@ -17,6 +17,7 @@ from typing import Any
 
 from mcap.writer import CompressionType, Writer
 
+from auv_npc.protocol.output_paths import ready_file
 from auv_npc.protocol.telemetry import parse_key, schema_for_topic
 from auv_npc.protocol.zenoh_session import ZenohSettings, checked_key_expr, describe, open_session
 
@@ -133,6 +134,7 @@ def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: fl
         "command": " ".join(sys.argv),
     }
     checked_key_expr(key_expr)
+    ready_file(out)
     session = open_session(settings)  # before the file: a router out of reach leaves no empty recording
     recorder = McapRecorder(out, metadata)
     # Samples wait in Zenoh's own channel, not in a Python callback: receiving needs no GIL then, so a

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
+from auv_npc.protocol.output_paths import ready_file
 from auv_npc.shore.mcapio import read
 
 
@@ -18,6 +19,7 @@ def recover(src: Path, dst: Path) -> dict[str, object]:
     contents = read(src)
     if not contents.schemas and not contents.channels and not contents.messages:
         raise ValueError(f"{src}: no MCAP records could be read ({contents.stopped_at or 'empty'})")
+    ready_file(dst, "OUT")
     with dst.open("wb") as f:
         writer = Writer(f, compression=CompressionType.ZSTD)
         writer.start(profile="", library="auv-npc mcap-recover")

@@ -32,7 +32,7 @@ def parse_injection(text: str) -> Injection:
         t = float(at)
     except ValueError:
         raise ValueError(f"fault {text!r}: {at!r} is not a time in seconds") from None
-    if not (t >= 0 and math.isfinite(t)):  # a fault before the start or never would silently not happen
+    if not (t >= 0 and math.isfinite(t)):  # before the start is a typo (it would fire at once); inf/nan never
         raise ValueError(f"fault {text!r}: the time must be >= 0 s and finite")
     return Injection(kind, t)
 

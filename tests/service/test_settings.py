@@ -135,3 +135,13 @@ def test_the_command_line_can_undo_a_files_arm_true(tmp_path: Path) -> None:
     assert _load(tmp_path, "arm = true\n", "--no-arm").arm is False  # the command line wins, both ways
     assert _load(tmp_path, "", "--arm").arm is True
     assert _load(tmp_path, "").arm is False
+
+
+def test_a_file_key_spelt_as_a_flat_zenoh_option_is_told_its_table(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"--zenoh-connect is \[zenoh\] connect in a file"):
+        _load(tmp_path, 'zenoh_connect = ["tcp/10.0.0.1:7447"]\n')
+
+
+def test_a_bad_value_built_in_code_names_the_option_not_a_file() -> None:
+    with pytest.raises(ValueError, match=r"^rate_hz \(--rate\) = -1: must be > 0$"):
+        ServiceConfig(rate_hz=-1.0)

@@ -114,7 +114,7 @@ def test_flush_happens_on_the_one_second_timer(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--key", "auv/**/$bad"], "--key 'auv/**/$bad': Invalid Key Expr"),
+        (["--key", "auv/**/$bad"], "--key: Invalid Key Expr `auv/**/$bad`"),
         (["--zenoh-mode", "client", "--zenoh-connect", "tcp/127.0.0.1:1"], "zenoh: Unable to connect"),
     ],
 )
@@ -130,6 +130,9 @@ def test_a_recording_zenoh_refuses_is_one_line_and_leaves_no_file(
 
 
 def test_record_and_recover_refuse_a_folder_for_a_file(tmp_path: Path) -> None:
+    good = McapRecorder(tmp_path / "in.mcap", {})
+    good.on_sample(_Sample("auv/v1/state", _state(0)))
+    good.close()
     for argv, message in (
         (["record", "--out", str(tmp_path), "--duration", "1"], f"--out {tmp_path}: is a folder"),
         (["mcap-recover", str(tmp_path / "in.mcap"), str(tmp_path)], f"OUT {tmp_path}: is a folder"),
@@ -139,3 +142,15 @@ def test_record_and_recover_refuse_a_folder_for_a_file(tmp_path: Path) -> None:
             done.returncode == 2
             and done.stderr.strip() == f"auv-npc: error: {message}, a file name is needed"
         )
+
+
+def test_recover_makes_no_folder_for_a_source_that_is_missing(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="does not exist"):
+        recover(tmp_path / "missing.mcap", tmp_path / "new" / "out.mcap")
+    assert not (tmp_path / "new").exists()
+
+
+def test_a_disk_that_fails_mid_recording_is_one_line_and_exit_1() -> None:
+    done = run_cli(["record", "--out", "/dev/full", "--duration", "1"])  # every write: ENOSPC
+    assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == "auv-npc: error: [Errno 28] No space left on device"

@@ -14,7 +14,7 @@ def test_an_injection_is_kind_at_seconds() -> None:
         ("spike", "expected KIND@SECONDS"),
         ("nosuch@5", "expected KIND@SECONDS"),
         ("spike@soon", "'soon' is not a time in seconds"),
-        ("spike@-5", "the time must be >= 0 s and finite"),  # before the start: it would never happen
+        ("spike@-5", "the time must be >= 0 s and finite"),  # a typo: it would fire at the first step
         ("spike@inf", "the time must be >= 0 s and finite"),
         ("spike@nan", "the time must be >= 0 s and finite"),
     ],
