@@ -117,6 +117,15 @@ class McapRecorder:
         self._file.close()
 
 
+def _status_line(stats: RecorderStats, out: Path, session: Any) -> str:
+    line = f"  {stats.written} messages on {stats.channels} channels, {out.stat().st_size / 1e6:.1f} MB"
+    info = session.info
+    if not (list(info.peers_zid()) or list(info.routers_zid())):
+        # in peer mode an endpoint nobody answers is no error to Zenoh: say it here, not in an empty file
+        line += "; no Zenoh peer or router connected yet (see --zenoh-connect, --zenoh-mode)"
+    return line
+
+
 def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: float | None) -> int:
     import zenoh
 
@@ -149,18 +158,13 @@ def run_recorder(out: Path, key_expr: str, settings: ZenohSettings, duration: fl
             if sample is None:
                 recorder.drain()  # nothing waiting: write what was taken, flush on the timer
                 time.sleep(0.005)
-                continue
-            recorder.on_sample(sample)
-            if recorder.pending >= DRAIN_BATCH:
-                recorder.drain()
-            if time.monotonic() >= next_status:
+            else:
+                recorder.on_sample(sample)
+                if recorder.pending >= DRAIN_BATCH:
+                    recorder.drain()
+            if time.monotonic() >= next_status:  # also while nothing comes: that is when it matters most
                 next_status += STATUS_EVERY_S
-                s = recorder.stats
-                print(
-                    f"  {s.written} messages on {s.channels} channels, {out.stat().st_size / 1e6:.1f} MB",
-                    file=sys.stderr,
-                    flush=True,
-                )
+                print(_status_line(recorder.stats, out, session), file=sys.stderr, flush=True)
         while (sample := subscriber.try_recv()) is not None:  # what arrived before the stop is kept
             recorder.on_sample(sample)
     finally:

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 
-from auv_npc.harness.launch import run_cli
+from auv_npc.harness.launch import free_tcp_port, run_cli, start
 from auv_npc.protocol.telemetry import StateRecord, encode
 from auv_npc.shore.mcapio import read
 from auv_npc.shore.recorder import McapRecorder
@@ -154,3 +154,23 @@ def test_a_disk_that_fails_mid_recording_is_one_line_and_exit_1() -> None:
     done = run_cli(["record", "--out", "/dev/full", "--duration", "1"])  # every write: ENOSPC
     assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip().splitlines()[-1] == "auv-npc: error: [Errno 28] No space left on device"
+
+
+def test_a_recording_that_hears_no_one_says_so_while_it_runs(tmp_path: Path) -> None:
+    def record(name: str, *zenoh: str) -> list[str]:
+        return ["record", *zenoh, "--out", str(tmp_path / f"{name}.mcap")]
+
+    hub = free_tcp_port()
+    listener = start(
+        [*record("a", "--zenoh-listen", f"tcp/127.0.0.1:{hub}"), "--duration", "60"], tmp_path / "a.log"
+    )
+    try:
+        listener.wait_for("recording", 30)
+        own = ("--zenoh-listen", "tcp/127.0.0.1:0", "--duration", "6")
+        alone = run_cli([*record("b", "--zenoh-connect", f"tcp/127.0.0.1:{free_tcp_port()}"), *own])
+        heard = run_cli([*record("c", "--zenoh-connect", f"tcp/127.0.0.1:{hub}"), *own])
+    finally:
+        listener.stop()  # it outlives both: the second must find it there
+    assert alone.returncode == 0 and heard.returncode == 0
+    assert "0 messages on 0 channels, 0.0 MB; no Zenoh peer or router connected yet" in alone.stderr
+    assert "0 messages on 0 channels" in heard.stderr and "no Zenoh peer" not in heard.stderr  # one was there
