@@ -28,7 +28,7 @@ def test_a_folder_that_cannot_be_made_stops_the_command_before_it_starts(
         captured.err.strip()
         == "auv-npc: error: --out /proc/auv-npc-x: cannot create the folder (No such file or directory)"
     )
-    assert "%" not in captured.err + captured.out  # no progress: the run never started
+    assert captured.out == ""  # the one line above is all: no progress, no summary, the run never started
 
 
 def test_a_bad_number_is_named_as_such(capsys: pytest.CaptureFixture[str]) -> None:
