@@ -103,13 +103,12 @@ def _add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
 def _simulate(args: argparse.Namespace) -> int:
     from auv_npc.harness.commands import run_simulate
 
-    return run_simulate(args)  # which makes --out ready once its own options are checked
+    return run_simulate(args)  # each run_* makes --out ready once its own options are checked
 
 
 def _demo(args: argparse.Namespace) -> int:
     from auv_npc.harness.commands import run_demo
 
-    ready_folder(Path(args.out))
     return run_demo(args)
 
 

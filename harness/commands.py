@@ -99,8 +99,7 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def run_demo(args: argparse.Namespace) -> int:
     """The embedded set-up: SITL (lockstep) + service + recorder as processes on loopback, Example 5."""
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ready_folder(Path(args.out))
     duration = "400"
     mcap = out / "run.mcap"
     print("auv-npc demo: SITL (lockstep, d = 2 s) + guidance service over MAVLink/UDP + MCAP recorder over")

@@ -261,15 +261,11 @@ def _check(f: dataclasses.Field[Any], value: Any, prefix: str, file: str | None)
 
 
 def _shown(value: Any) -> str:
-    return (
-        " ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value)
-        if isinstance(value, tuple)
-        else (
-            f"{value:g}"
-            if isinstance(value, float)
-            else repr(str(value) if isinstance(value, Path) else value)
-        )
-    )
+    if isinstance(value, tuple):
+        return " ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return repr(str(value) if isinstance(value, Path) else value)  # a path as given, not PosixPath(...)
 
 
 def validate(instance: Any) -> None:
