@@ -38,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     harness_cli.add_parsers(sub)
     sitl_cli.add_parser(sub)
     service_cli.add_parser(sub).set_defaults(handler=_serve)
+    service_cli.add_operator_parsers(sub)
     kernels_cli.add_parser(sub)
     shore_cli.add_parsers(sub)
     return parser

@@ -96,7 +96,10 @@ def start_pair(
     service_env: dict[str, str] | None = None,
 ) -> tuple[Proc, Proc]:
     port = free_udp_port()
-    serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", *serve_args]
+    # the SITL's runs engage on arming, as CI's have to, unless the caller says otherwise (the operator's
+    # start is tested by itself: tests/faults/test_operator.py)
+    engage = [] if any(a.startswith("--engage") for a in serve_args) else ["--engage", "on-arm"]
+    serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", *engage, *serve_args]
     service = start(serve, tmp / "serve.log", service_env)
     to = middle(port) if middle is not None else port
     sitl = start(

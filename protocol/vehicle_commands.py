@@ -11,6 +11,7 @@ from auv_npc.protocol.ids import (
     MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
     MAV_RESULT_NAMES,
     MAV_STATE_ACTIVE,
+    MAV_STATE_STANDBY,
     MAV_TYPE_ONBOARD_CONTROLLER,
 )
 from auv_npc.protocol.messages import Heartbeat, ParamRequestRead
@@ -35,9 +36,13 @@ def result_name(result: int | None) -> str:
     return "NO_ANSWER" if result is None else MAV_RESULT_NAMES.get(result, str(result))
 
 
-def companion_heartbeat() -> Heartbeat:
-    """An onboard controller's HEARTBEAT: present, and not an autopilot."""
-    return Heartbeat(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
+def companion_heartbeat(uptime_s: float = 0.0, engaged: bool = False) -> Heartbeat:
+    """An onboard controller's HEARTBEAT: present, and not an autopilot. custom_mode, which a companion's
+    HEARTBEAT leaves to its sender, carries whole seconds since this service started: another auv-npc on the
+    same link tells from it which of the two was started first (`service/peers.py`)."""
+    status = MAV_STATE_ACTIVE if engaged else MAV_STATE_STANDBY
+    uptime = min(max(int(uptime_s), 0), 0xFFFFFFFF)
+    return Heartbeat(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, uptime, status)
 
 
 def param_request(vehicle: tuple[int, int], name: str) -> ParamRequestRead:

@@ -23,6 +23,37 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
+OPERATOR_COMMANDS = {
+    "engage": ("start", "start the mission: guidance takes the vehicle (MAV_CMD_MISSION_START)"),
+    "stop": ("stop", "stop guidance: neutral, then no MANUAL_CONTROL; the mission keeps its place"),
+    "resume": ("resume", "resume the mission after a stop (MAV_CMD_DO_PAUSE_CONTINUE)"),
+}
+
+
+def add_operator_parsers(sub: Any) -> None:
+    """`auv-npc engage | stop | resume`: the operator's commands to a running `serve`."""
+    from auv_npc.protocol.settings import add_options
+    from auv_npc.service.operator_client import OperatorConfig
+
+    for name, (intent, text) in OPERATOR_COMMANDS.items():
+        p = sub.add_parser(
+            name,
+            help=text,
+            description=f"{text[0].upper()}{text[1:]}. Sent to the service over the vehicle's link, joined "
+            "where a ground station joins it (a router's endpoint: BlueOS's, MAVProxy's --out); the "
+            "service answers with a COMMAND_ACK and says why in a STATUSTEXT. Exit 0 if accepted.",
+        )
+        add_options(p, OperatorConfig)
+        p.set_defaults(handler=_operator, intent=intent)
+
+
+def _operator(args: argparse.Namespace) -> int:
+    from auv_npc.protocol.settings import load
+    from auv_npc.service.operator_client import OperatorConfig, send_operator_command
+
+    return send_operator_command(args.intent, load(OperatorConfig, {}, args, source="command line"))
+
+
 def run(args: argparse.Namespace) -> int:
     from auv_npc.protocol.output_paths import ready_folder
     from auv_npc.service.events import EventLog

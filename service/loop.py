@@ -12,11 +12,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from auv_npc.protocol.ids import MAV_TYPE_ONBOARD_CONTROLLER
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
+    CommandLong,
     Heartbeat,
     LocalPositionNed,
+    ManualControl,
     Message,
     Odometry,
     ParamValue,
@@ -25,9 +28,11 @@ from auv_npc.protocol.messages import (
 )
 from auv_npc.protocol.state import StateAssembler, VehicleState
 from auv_npc.protocol.vehicle_commands import companion_heartbeat, param_request
+from auv_npc.service.engagement import statustext
 from auv_npc.service.events import EventLog
 from auv_npc.service.intake import StateIntake
 from auv_npc.service.mission_link import MissionLink
+from auv_npc.service.operator import operator_command
 from auv_npc.service.phases import (
     Action,
     Answer,
@@ -37,17 +42,19 @@ from auv_npc.service.phases import (
     Finish,
     RequestParams,
     RestartController,
+    SendAck,
     SendCommand,
     SendHeartbeat,
     SendNeutral,
+    SendStatustext,
     SendTimesync,
 )
-from auv_npc.service.pilot import Flight, Pilot
+from auv_npc.service.pilot import DIVERGED, Flight, Pilot
 from auv_npc.service.report.metrics import Trace
 from auv_npc.service.supervisor import Supervisor
 from auv_npc.service.timesync import TimesyncEstimator
 from auv_npc.service.vehicle_commands import CommandSender
-from auv_npc.service.vehicle_link import VehicleLink
+from auv_npc.service.vehicle_link import FromOther, VehicleLink
 from auv_npc.service.warmup import Cue, Rehearsal
 from auv_npc.service.wire_rehearsal import WireRehearsal
 
@@ -116,7 +123,12 @@ class ServiceLoop:
                 for name in a.names:
                     self.link.send(param_request(self.link.vehicle, name))
             elif isinstance(a, SendHeartbeat):
-                self.link.send(companion_heartbeat())
+                self.link.send(companion_heartbeat(a.uptime_s, a.engaged))
+            elif isinstance(a, SendStatustext):
+                for line in statustext(a.text):
+                    self.link.send(Statustext(a.severity, line))
+            elif isinstance(a, SendAck):
+                self.link.send(CommandAck(a.command, a.result, 0, 0, a.to[0], a.to[1]))
             elif isinstance(a, SendTimesync):
                 self.link.send(self.timesync.request(time.monotonic_ns()))
             elif isinstance(a, SendNeutral):
@@ -134,7 +146,10 @@ class ServiceLoop:
         self.stats.neutral_sent += flight.output is None
 
     # ---- incoming ------------------------------------------------------------------------------------------
-    def handle(self, msg: Message, now: float, t_in: int) -> None:
+    def handle(self, msg: Message | FromOther, now: float, t_in: int) -> None:
+        if isinstance(msg, FromOther):
+            self._from_other(msg, now)
+            return
         self.mission.handle(msg, now)
         if isinstance(msg, Attitude | LocalPositionNed | Odometry):
             state = self.assembler.feed(msg)
@@ -153,6 +168,20 @@ class ServiceLoop:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
+
+    def _from_other(self, other: FromOther, now: float) -> None:
+        """Another sender on the link: an operator's command, or another controller."""
+        msg, source = other.message, other.source
+        if isinstance(msg, CommandLong):
+            cmd = operator_command(msg, source, self.link.us, self.link.vehicle[0])
+            if cmd is not None:
+                self.execute(self.sup.on_operator(now, cmd), now)
+        elif source[0] != self.link.us[0]:
+            return  # another system's controller does not command the vehicle through ArduSub's gate
+        elif isinstance(msg, Heartbeat) and msg.type == MAV_TYPE_ONBOARD_CONTROLLER:
+            self.execute(self.sup.on_peer_heartbeat(now, source, msg.custom_mode), now)
+        elif isinstance(msg, ManualControl) and msg.target in (0, self.link.vehicle[0]):
+            self.execute(self.sup.on_peer_manual_control(now, source), now)
 
     def on_state(self, state: VehicleState, now: float, t_in: int) -> None:
         """The critical path: vet, decide, fly, send; then what the command did not need."""
@@ -180,7 +209,7 @@ class ServiceLoop:
         if answer is Answer.FLY:
             learnt = self.pilot.after_send()
             if learnt is not None:
-                self.execute([learnt], now)
+                self.execute([learnt, *self.sup.on_diverged(now, state.t, learnt.message)], now)
             if self.rehearsal is not None:
                 cue = Cue(mission_time, intake, state.z, state.w, self.link.take_recent_datagrams())
                 self.rehearsal.flown(now, cue, waited=self._waited)
@@ -188,6 +217,8 @@ class ServiceLoop:
         self.execute([a for a in actions if not isinstance(a, RestartController | Engage)], now)
         if flight.event is not None:
             self.execute([flight.event], now)
+            if flight.event.name == DIVERGED:
+                self.execute(self.sup.on_diverged(now, flight.event.vehicle_time, flight.event.message), now)
         if flight.output is not None:
             self.stats.latency_us.append((t2 - t_in) / 1000.0)
             self.stats.trace.append(

@@ -11,13 +11,14 @@ class Phase(Enum):
     CHECK_SYSID = "check_sysid"  # does the vehicle take MANUAL_CONTROL from our system id?
     MISSION = "mission"  # the vehicle's origin (and its stored mission) asked for, the mission planned
     ARMING = "arming"  # --arm: MANUAL mode and arming asked for
-    STANDBY = "standby"  # streams asked for; not flying: the pilot's joystick is the only one
-    ENGAGED = "engaged"  # armed in a flight mode with fresh state: the controller flies
+    STANDBY = "standby"  # streams asked for; not flying, waiting for the operator's start
+    READY = "ready"  # started (or --engage on-arm): engages once armed in a flight mode with fresh state
+    ENGAGED = "engaged"  # the controller flies
     HELD = "held"  # engaged but the state went stale: neutral every period until it is fresh again
     DONE = "done"  # stopping, with an exit code
 
 
-RUNNING = frozenset({Phase.STANDBY, Phase.ENGAGED, Phase.HELD})
+RUNNING = frozenset({Phase.STANDBY, Phase.READY, Phase.ENGAGED, Phase.HELD})
 FLYING = frozenset({Phase.ENGAGED, Phase.HELD})
 
 # (from, event, to, what happens). `None` as from: any phase but DONE. The supervisor refuses any other move.
@@ -39,13 +40,18 @@ TRANSITIONS: tuple[tuple[Phase | None, str, Phase, str], ...] = (
     (Phase.CHECK_SYSID, "no_answer", Phase.DONE, "exit 1: the vehicle did not report its GCS id"),
     (Phase.ARMING, "armed", Phase.STANDBY, "armed in MANUAL: ask for the state streams"),
     (Phase.ARMING, "arming_failed", Phase.DONE, "exit 1: refused, or no answer"),
-    (Phase.STANDBY, "engage", Phase.ENGAGED, "armed in a flight mode, fresh state: the controller starts"),
-    (Phase.ENGAGED, "disengage", Phase.STANDBY, "disarmed or another mode: a neutral burst, then silence"),
+    (Phase.STANDBY, "start", Phase.READY, "the operator's start accepted (or --engage on-arm)"),
+    (Phase.READY, "release", Phase.STANDBY, "the operator's stop before engaging"),
+    (Phase.READY, "engage", Phase.ENGAGED, "armed in a flight mode, fresh state: the controller starts"),
+    (Phase.ENGAGED, "disengage", Phase.READY, "--engage on-arm, disarmed or another mode: burst, silence"),
+    (Phase.ENGAGED, "release", Phase.STANDBY, "a stop, a takeover, a divergence, another controller: burst"),
     (Phase.ENGAGED, "stale", Phase.HELD, "no fresh state: neutral every period, controller restarted"),
     (Phase.HELD, "fresh", Phase.ENGAGED, "fresh state again: the same mission, a fresh rejoin"),
-    (Phase.HELD, "disengage", Phase.STANDBY, "disarmed or another mode while held: burst, silence"),
+    (Phase.HELD, "disengage", Phase.READY, "--engage on-arm, disarmed or another mode while held"),
+    (Phase.HELD, "release", Phase.STANDBY, "a stop, a takeover or another controller while held"),
     (None, "duration", Phase.DONE, "exit 0: --duration of vehicle time reached"),
     (None, "stop", Phase.DONE, "exit 0: a signal or the caller asked to stop"),
+    (None, "abort", Phase.DONE, "exit 3: the vehicle is not the profile's, or diverged with --engage on-arm"),
 )
 
 
@@ -83,7 +89,8 @@ class RequestParams:
 
 @dataclass(frozen=True, slots=True)
 class SendHeartbeat:
-    pass
+    uptime_s: float = 0.0  # since the service started: another auv-npc tells from it which came first
+    engaged: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +101,23 @@ class SendTimesync:
 @dataclass(frozen=True, slots=True)
 class SendNeutral:
     pass
+
+
+@dataclass(frozen=True, slots=True)
+class SendStatustext:
+    """A line the ground station shows (QGroundControl's messages)."""
+
+    severity: int  # MAV_SEVERITY_*
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class SendAck:
+    """The answer to an operator's command (service/operator.py)."""
+
+    command: int
+    result: int  # MAV_RESULT_*
+    to: tuple[int, int]
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,6 +150,8 @@ Action = (
     | SendHeartbeat
     | SendTimesync
     | SendNeutral
+    | SendStatustext
+    | SendAck
     | RestartController
     | FetchMission
     | Finish

@@ -34,6 +34,7 @@ from auv_npc.service.missions import MissionSpec
 from auv_npc.service.phases import Emit
 
 NEUTRAL_WRENCH = (0.0, 0.0, 0.0)
+DIVERGED = "controller_diverged"  # the event's name: the supervisor ends the engagement on it
 HOLD_AT_END_S = 10.0  # s the vehicle is held at the last waypoint before the mission counts as flown
 
 
@@ -150,7 +151,7 @@ class Pilot:
             self.controller.learn()
         except ControllerDiverged as exc:
             self.reset()
-            return Emit("error", "controller_diverged", f"{exc} (learning); re-initialising")
+            return Emit("error", DIVERGED, f"{exc} (learning); re-initialising")
         return None
 
     def neutral(self, mission_time: float | None = None, event: Emit | None = None) -> Flight:
@@ -175,6 +176,6 @@ class Pilot:
         except ControllerDiverged as exc:
             self.reset()
             message = f"{exc}; sending neutral and re-initialising"
-            return self.neutral(mission_time, Emit("error", "controller_diverged", message, intake.t))
+            return self.neutral(mission_time, Emit("error", DIVERGED, message, intake.t))
         mc = wrench_to_manual_control(out.wrench, self.full_scale, self.target, heave, self.heave_scale)
         return Flight(out.wrench, mc, out, mission_time, None, heave, now.z)

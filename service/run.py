@@ -33,6 +33,7 @@ from auv_npc.service.missions import MissionSpec
 from auv_npc.service.pilot import Pilot, profile_damping
 from auv_npc.service.report.metrics import Trace
 from auv_npc.service.report.mission_metrics import mission_errors, scoring_window, summarise_mission
+from auv_npc.service.response_check import ResponseCheck
 from auv_npc.service.settings import ServiceConfig, settings_of
 from auv_npc.service.supervisor import Supervisor, SupervisorConfig
 from auv_npc.service.vehicle_link import VehicleLink
@@ -63,8 +64,10 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
             duration=config.duration,
             resume=config.after_takeover == "resume",
             fetch_mission=spec.needs_origin,
+            engage_on_arm=config.engage == "on-arm",
         ),
         time.monotonic(),
+        ResponseCheck(profile),
     )
     limits = Limits(
         radius_m=config.operating_radius_m,
@@ -211,6 +214,12 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
     }
     if pilot.reference is not None:
         out.update(summarise_mission(trace, pilot.reference, cc.error_lag))
+    sup = loop.sup
+    out["controller_divergences"] = len(sup.divergences)
+    out["diverged_at_vehicle_s"] = sup.divergences
+    out["profile_mismatch"] = sup.mismatch
+    if sup.divergences:
+        out["diverged"] = True  # the controller's own word, whatever the trace's errors say
     lat = stats.latency_us
     telemetry = loop.telemetry
     out.update(
@@ -219,6 +228,8 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
             "neutral_commands_sent": stats.neutral_sent,
             "intake": dict(loop.intake.counts),
             "engaged": loop.sup.engagements,
+            "engage": config.engage,
+            "exit_code": loop.sup.exit_code,
             "latency_us_p50": float(np.percentile(lat, 50)) if lat else None,
             "latency_us_p99": float(np.percentile(lat, 99)) if lat else None,
             "latency_us_max": float(max(lat)) if lat else None,

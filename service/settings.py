@@ -18,6 +18,7 @@ from auv_npc.protocol.zenoh_session import ZenohSettings
 # The controller's presets by name, without importing the controller (and its compiler):
 # a test holds these equal to the registries themselves.
 PRESET_NAMES = ("paper", "anchored", "default", "none", "oracle")
+ENGAGE_MODES = ("command", "on-arm")
 _ID = in_range(1, 255)
 
 
@@ -67,6 +68,13 @@ class ServiceConfig:
     arm: bool = setting(
         False,
         "set MANUAL mode and arm the vehicle (never done unless asked; --no-arm undoes a file's arm = true)",
+    )
+    engage: str = setting(
+        "command",
+        "when guidance takes the vehicle: command (an operator's MAV_CMD_MISSION_START to this service: "
+        "`auv-npc engage`, MAVProxy, QGroundControl's MAVLink console; arming alone never engages) or "
+        "on-arm (as soon as it is armed in MANUAL with fresh state: for CI and the SITL)",
+        choices=ENGAGE_MODES,
     )
     duration: float | None = setting(
         None, "stop after this much vehicle time from the first state, s", check=positive, metavar="S"

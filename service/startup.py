@@ -85,7 +85,7 @@ class Startup:
             note = Emit(
                 "info",
                 "not_arming",
-                "not asked to arm (--arm, arm = true): guidance starts once armed in MANUAL",
+                "not asked to arm (--arm, arm = true): the pilot arms the vehicle",
             )
             return StartupStep((ok, note), event="sysid_ok")
         self.acks, self.arm_deadline = set(), now + RETRY_S * MAX_TRIES + ARM_CONFIRM_S

@@ -9,10 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from auv_npc.protocol.ids import MODE_MANUAL, MSG_ID_ATTITUDE, MSG_ID_LOCAL_POSITION_NED
+from auv_npc.protocol.ids import MODE_MANUAL, MSG_ID_ATTITUDE, MSG_ID_LOCAL_POSITION_NED, SUB_MODES
 from auv_npc.protocol.vehicle_commands import message_interval, result_name
+from auv_npc.service import engagement
+from auv_npc.service.engagement import SEVERITY_ERROR, SEVERITY_INFO, SEVERITY_WARNING, Conditions
 from auv_npc.service.intake import RESTARTS, Intake, Verdict
 from auv_npc.service.neutral_schedule import NeutralSchedule
+from auv_npc.service.operator import OperatorCommand
+from auv_npc.service.peers import PeerWatch
 from auv_npc.service.phases import (
     FLYING,
     RUNNING,
@@ -24,15 +28,20 @@ from auv_npc.service.phases import (
     Finish,
     Phase,
     RestartController,
+    SendAck,
     SendCommand,
     SendHeartbeat,
     SendNeutral,
+    SendStatustext,
     SendTimesync,
 )
 from auv_npc.service.rate import RateMonitor
+from auv_npc.service.response_check import ResponseCheck
 from auv_npc.service.startup import RETRY_S, Startup, StartupStep
 
 EXIT_OK = 0
+EXIT_ABORTED = 3  # the vehicle is not the profile's, or the controller diverged: the run did not go well
+WAITING_EVERY_S = 30.0  # while waiting for the operator, said again this often
 
 
 @dataclass(frozen=True)
@@ -46,6 +55,7 @@ class SupervisorConfig:
     flight_modes: frozenset[int] = frozenset({MODE_MANUAL})
     resume: bool = True  # after a takeover: go on with the mission clock (False: restart it at 0)
     fetch_mission: bool = False  # the origin (and maybe the mission) must come from the vehicle first
+    engage_on_arm: bool = False  # start by itself (CI, the SITL) instead of on the operator's command
 
 
 def _ev(level: str, name: str, message: str, t: float | None = None, **fields: object) -> Emit:
@@ -53,8 +63,15 @@ def _ev(level: str, name: str, message: str, t: float | None = None, **fields: o
 
 
 class Supervisor:
-    def __init__(self, config: SupervisorConfig, now: float) -> None:
+    def __init__(self, config: SupervisorConfig, now: float, response: ResponseCheck | None = None) -> None:
         self.cfg = config
+        self.started = now
+        self.response = response
+        self.peers = PeerWatch(now)
+        self.divergences: list[float | None] = []  # vehicle times the controller diverged at
+        self.mismatch: str | None = None  # the vehicle is not the profile's: why
+        self._blocked: str | None = None  # another controller's reason, as last said
+        self._next_waiting = 0.0
         self.phase = Phase.WAIT_VEHICLE
         self.armed = False
         self.mode: int | None = None
@@ -91,14 +108,37 @@ class Supervisor:
             return [
                 *self._stream_requests(),
                 _ev("info", "streams_requested", f"state streams every {period:g} s"),
+                *self._waiting(now),
             ]
+        if to is Phase.STANDBY:
+            return self._waiting(now)
         return []
 
-    def _finish(self, event: str, now: float, code: int, reason: str, name: str) -> list[Action]:
+    def _waiting(self, now: float) -> list[Action]:
+        """Standby: --engage on-arm starts at once; otherwise say what the service waits for."""
+        if self.cfg.engage_on_arm:
+            self.phase = Phase.READY  # the "start" transition, taken by itself
+            modes = self._mode_names()
+            return [_ev("info", "waiting_for_arm", f"--engage on-arm: engaging once armed in {modes}")]
+        self._next_waiting = now + WAITING_EVERY_S
+        text = "waiting for the operator's start (auv-npc engage, or MAV_CMD_MISSION_START to system "
+        text += f"{self.cfg.sysid}); arming alone does not engage"
+        return [_ev("info", "waiting_for_start", text), SendStatustext(SEVERITY_INFO, "waiting for start")]
+
+    def _mode_names(self) -> str:
+        names = {v: k for k, v in SUB_MODES.items()}
+        return "/".join(names.get(m, str(m)) for m in sorted(self.cfg.flight_modes))
+
+    def _finish(
+        self, event: str, now: float, code: int, reason: str, name: str, t: float | None = None
+    ) -> list[Action]:
         self.flying_when_stopped = self.phase in FLYING or self.neutrals.burst_left > 0
         self._go(event, now)
+        if code == EXIT_OK and (self.divergences or self.mismatch):
+            code = EXIT_ABORTED  # the exit code tells a run that diverged, whatever ended it
+            reason += f" (the controller diverged {len(self.divergences)} time(s))"
         self.exit_code, self.stop_reason = code, reason
-        return [_ev("error" if code else "info", name, reason), Finish(code, reason)]
+        return [_ev("error" if code else "info", name, reason, t), Finish(code, reason)]
 
     def _startup(self, step: StartupStep, now: float) -> list[Action]:
         out = list(step.actions)
@@ -139,7 +179,8 @@ class Supervisor:
         if self.phase is Phase.ARMING:
             out += self._startup(self.startup.armed(self.flyable), now)
         if self.phase in FLYING and not self.flyable:
-            out += self._disengage(now, "vehicle no longer armed in a flight mode")
+            reason = "vehicle no longer armed in a flight mode"
+            out += self._disengage(now, reason) if self.cfg.engage_on_arm else self._release(now, reason)
         if (
             armed
             and mode not in self.cfg.flight_modes
@@ -188,6 +229,10 @@ class Supervisor:
         v = intake.verdict
         if self.phase not in RUNNING or v in (Verdict.DUPLICATE, Verdict.OUT_OF_ORDER):
             return Answer.SILENT, []
+        if self.phase in FLYING and v in (Verdict.OK, Verdict.IMPLAUSIBLE):
+            mismatch = self._response(intake)  # an implausible speed may be this vehicle's true one
+            if mismatch is not None:
+                return Answer.NEUTRAL, self._abort(now, mismatch, intake.t)
         if v in (Verdict.INVALID, Verdict.IMPLAUSIBLE, Verdict.UNCONFIRMED):
             event = _ev("warn", f"state_{v.value}", f"{intake.reason or v.value}; not acted on", intake.t)
             return (Answer.NEUTRAL if self.phase in FLYING else Answer.SILENT), [event]
@@ -220,7 +265,7 @@ class Supervisor:
             out.append(
                 _ev("info", "guidance_resumed", "the same mission, controller re-initialised", intake.t)
             )
-        if self.phase is Phase.STANDBY and self.flyable:
+        if engagement.may_engage(self._conditions(now)):
             self._go("engage", now)
             self.engagements += 1
             if self._mission_start is None or not self.cfg.resume:
@@ -249,6 +294,93 @@ class Supervisor:
         message = f"{reason}; a neutral burst, then no MANUAL_CONTROL"
         return [_ev("warn", "guidance_disengaged", message), RestartController("disengaged")]
 
+    def _release(self, now: float, reason: str) -> list[Action]:
+        """Out of guidance until the operator starts again: a neutral burst, then silence."""
+        self._go("release", now)
+        self.neutrals.start_burst(now)
+        out: list[Action] = [RestartController("released")]
+        if self.response is not None:
+            self.response.restart()
+        message = f"{reason}; a neutral burst, then no MANUAL_CONTROL until the operator starts again"
+        out += [_ev("warn", "guidance_released", message), SendStatustext(SEVERITY_WARNING, reason)]
+        return out + self._waiting(now)
+
+    def _response(self, intake: Intake) -> str | None:
+        """The vehicle against its profile's envelope (service/response_check.py), while flying."""
+        if self.response is None or self.mismatch is not None:
+            return None
+        return self.response.observe(intake.t, intake.nu)
+
+    def _abort(self, now: float, reason: str, t: float) -> list[Action]:
+        self.mismatch = reason
+        out: list[Action] = [SendStatustext(SEVERITY_ERROR, f"stopped: {reason}")]
+        return out + self._finish("abort", now, EXIT_ABORTED, reason, "profile_mismatch", t)
+
+    # ---- the operator, other controllers, the controller's own health --------------------------------------
+    def on_operator(self, now: float, cmd: OperatorCommand) -> list[Action]:
+        """An operator's start, stop or resume: answered (ACK and STATUSTEXT), and acted on."""
+        verdict = engagement.answer(cmd.intent, self._conditions(now))
+        out: list[Action] = [SendAck(cmd.command, verdict.result, cmd.source)]
+        who = f"system {cmd.source[0]} component {cmd.source[1]}"
+        level = "info" if verdict.result == 0 else "warn"
+        result = result_name(verdict.result)
+        message = f"operator {cmd.intent.value} from {who}: {result}, {verdict.message}"
+        out.append(_ev(level, f"operator_{cmd.intent.value}", message, source=list(cmd.source)))
+        if verdict.event == "release":
+            return out + self._release(now, verdict.message)
+        severity = SEVERITY_INFO if verdict.result == 0 else SEVERITY_WARNING
+        out.append(SendStatustext(severity, verdict.message))
+        if verdict.event == "start":
+            self._go("start", now)
+        return out
+
+    def on_peer_heartbeat(self, now: float, source: tuple[int, int], uptime_s: int) -> list[Action]:
+        self.peers.heard_heartbeat(now, source, uptime_s)
+        return self._other_controllers(now)
+
+    def on_peer_manual_control(self, now: float, source: tuple[int, int]) -> list[Action]:
+        self.peers.heard_manual_control(now, source)
+        return self._other_controllers(now)
+
+    def _other_controllers(self, now: float) -> list[Action]:
+        reason = self.peers.blocking(now)
+        if reason == self._blocked:
+            return []
+        self._blocked = reason
+        if reason is None:
+            return [_ev("info", "other_controller_gone", "no other controller heard on the link")]
+        out: list[Action] = [_ev("warn", "other_controller", f"{reason}; not engaging")]
+        if self.phase in FLYING:
+            out += self._release(now, "another controller on the link")
+        return out
+
+    def on_diverged(self, now: float, vehicle_time: float | None, message: str) -> list[Action]:
+        """The controller diverged: that engagement is over, never re-tried by itself."""
+        self.divergences.append(vehicle_time)
+        if self.phase not in FLYING:
+            return []
+        if self.cfg.engage_on_arm:
+            reason = f"the controller diverged ({message}); --engage on-arm: the run ends"
+            told = SendStatustext(SEVERITY_ERROR, "controller diverged: stopped")
+            finish = self._finish("abort", now, EXIT_ABORTED, reason, "controller_stopped", vehicle_time)
+            return [told, *finish]
+        return self._release(now, "controller diverged: stopped")
+
+    def _conditions(self, now: float) -> Conditions:
+        fresh = self._last_state_wall is not None and now - self._last_state_wall <= self.cfg.stale_timeout
+        return Conditions(
+            self.phase,
+            self.flyable,
+            fresh,
+            self.peers.blocking(now),
+            self.preflight_problems(now),
+            self._mode_names(),
+        )
+
+    def preflight_problems(self, now: float) -> tuple[str, ...]:
+        """Every failed preflight check, one line each. (Placeholder until the preflight lands.)"""
+        return ()
+
     def on_stop(self, now: float, reason: str) -> list[Action]:
         if self.phase is Phase.DONE:
             return []
@@ -258,7 +390,7 @@ class Supervisor:
     def tick(self, now: float) -> list[Action]:
         out: list[Action] = []
         if now >= self._next_heartbeat:
-            out.append(SendHeartbeat())
+            out.append(SendHeartbeat(now - self.started, self.phase in FLYING))
             self._next_heartbeat = now + 1.0
         if self.phase in RUNNING and now >= self._next_timesync:
             out.append(SendTimesync())
@@ -275,6 +407,8 @@ class Supervisor:
 
     def _liveness(self, now: float) -> list[Action]:
         out: list[Action] = []
+        if self.phase is Phase.STANDBY and now >= self._next_waiting:
+            out += self._waiting(now)
         if self._last_state_wall is None and now >= self._next_streams:
             out += self._stream_requests()  # no state yet: the requests may have been lost; ask again
             self._next_streams = now + RETRY_S
@@ -313,6 +447,8 @@ class Supervisor:
                 times.append(self._next_streams)
             elif self.phase is Phase.ENGAGED:
                 times.append(self._last_state_wall + self.cfg.stale_timeout)
+            if self.phase is Phase.STANDBY:
+                times.append(self._next_waiting)
             neutral = self.neutrals.deadline(self.phase is Phase.HELD)
             if neutral is not None:
                 times.append(neutral)

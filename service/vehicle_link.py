@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from dataclasses import dataclass
 
 from auv_npc.protocol.codec import Codec
 from auv_npc.protocol.connection import parse_connection
@@ -17,6 +18,22 @@ from auv_npc.protocol.signing import load_key
 from auv_npc.protocol.transport import Transport
 from auv_npc.service.phases import Emit
 from auv_npc.service.settings import ServiceConfig
+
+# From other senders, what the service acts on: an operator's command, another controller's HEARTBEAT or
+# MANUAL_CONTROL (service/operator.py, service/peers.py). Anything else from them is only counted.
+HEARD_FROM_OTHERS = frozenset({"COMMAND_LONG", "HEARTBEAT", "MANUAL_CONTROL"})
+
+
+@dataclass(frozen=True, slots=True)
+class FromOther:
+    """A message from another sender than the autopilot, with who sent it."""
+
+    source: tuple[int, int]
+    message: Message
+
+    @property
+    def NAME(self) -> str:
+        return self.message.NAME
 
 
 class VehicleLink:
@@ -51,13 +68,16 @@ class VehicleLink:
     def fileno(self) -> int:
         return self.transport.fileno()
 
-    def receive(self, now: float) -> tuple[list[Message], list[Emit]]:
-        """The autopilot's messages that arrived, and the events the link has to report."""
-        messages: list[Message] = []
+    def receive(self, now: float) -> tuple[list[Message | FromOther], list[Emit]]:
+        """The autopilot's messages that arrived (and what others said that the service acts on), and the
+        events the link has to report."""
+        messages: list[Message | FromOther] = []
         events = [Emit("info", n.name, n.message) for n in self.transport.take_notices()]
         for frame in self.transport.receive(now):
             source = (frame.src_system, frame.src_component)
-            if source != self.vehicle:
+            if source != self.vehicle and frame.message is not None and frame.msg_name in HEARD_FROM_OTHERS:
+                messages.append(FromOther(source, frame.message))
+            elif source != self.vehicle:
                 if not self.foreign[source]:
                     events.append(
                         Emit(

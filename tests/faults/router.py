@@ -2,12 +2,17 @@
 every datagram from one endpoint goes to every other endpoint.
 
     python tests/faults/router.py --listen PORT [--listen PORT ...] [--out PORT ...] [--report FILE]
+                                  [--manual-control-log FILE]
 
 `--listen` ports are bound by the router: a peer that sends to one (the SITL's udpout, MAVProxy's
-`--master udpout:`) is that endpoint, learnt from its first datagram. `--out` ports are peers that listen
+`--master udpout:`) is that endpoint, the last address heard there (a ground-station command run twice comes
+from a new port each time). `--out` ports are peers that listen
 (the service's udpin): the router sends to them from a socket of its own. A real router sends a message
 with a target only to the endpoints where that system was seen; here every service and ground station is
 system 255, so they would all be sent what is meant for one of them, as this router does for everything.
+`--manual-control-log` writes a line per MANUAL_CONTROL that passes: the monotonic time, the endpoint it came
+from (in the order of the options: listens, then outs), its sender's system and component, x y z r (what the
+tests hold the service's silence and neutrals to).
 """
 
 from __future__ import annotations
@@ -17,14 +22,19 @@ import json
 import select
 import signal
 import socket
+import struct
+import time
 from pathlib import Path
+from typing import TextIO
 
 STOP = {"now": False}
+MANUAL_CONTROL_ID = 69
 
 
 class Endpoint:
     def __init__(self, sock: socket.socket, peer: tuple[str, int] | None) -> None:
         self.sock, self.peer = sock, peer
+        self.fixed = peer is not None  # an --out: the peer listens there
         self.datagrams_in = 0
 
 
@@ -40,11 +50,14 @@ def main() -> None:
     p.add_argument("--listen", type=int, action="append", default=[])
     p.add_argument("--out", type=int, action="append", default=[])
     p.add_argument("--report", type=Path, default=None)
+    p.add_argument("--manual-control-log", type=Path, default=None)
     a = p.parse_args()
+    log = a.manual_control_log.open("w", buffering=1) if a.manual_control_log else None
     signal.signal(signal.SIGTERM, lambda *_: STOP.update(now=True))
     endpoints = [Endpoint(_socket(port), None) for port in a.listen]
     endpoints += [Endpoint(_socket(), ("127.0.0.1", port)) for port in a.out]
     by_socket = {e.sock: e for e in endpoints}
+    index = {e.sock: i for i, e in enumerate(endpoints)}
     while not STOP["now"]:
         ready, _, _ = select.select(list(by_socket), [], [], 0.05)
         for sock in ready:
@@ -54,13 +67,30 @@ def main() -> None:
                     data, peer = sock.recvfrom(65535)
                 except BlockingIOError:
                     break
-                source.peer = source.peer or peer
+                if not source.fixed:
+                    source.peer = peer
                 source.datagrams_in += 1
+                if log is not None:
+                    _log_manual_control(data, log, index[sock])
                 for e in endpoints:
                     if e is not source and e.peer is not None:
                         e.sock.sendto(data, e.peer)
     if a.report is not None:
         a.report.write_text(json.dumps([e.datagrams_in for e in endpoints]))
+
+
+def _log_manual_control(data: bytes, log: TextIO, endpoint: int) -> None:
+    """MAVLink 2 frames of this datagram that are MANUAL_CONTROL (zero-truncated payloads padded back)."""
+    at = 0
+    while at + 12 <= len(data) and data[at] == 0xFD:
+        length, incompat = data[at + 1], data[at + 2]
+        sysid, compid = data[at + 5], data[at + 6]
+        msgid = int.from_bytes(data[at + 7 : at + 10], "little")
+        if msgid == MANUAL_CONTROL_ID:
+            payload = data[at + 10 : at + 10 + length].ljust(11, b"\0")
+            x, y, z, r = struct.unpack_from("<hhhh", payload)
+            log.write(f"{time.monotonic():.4f} {endpoint} {sysid} {compid} {x} {y} {z} {r}\n")
+        at += 12 + length + 2 + (13 if incompat & 1 else 0)
 
 
 if __name__ == "__main__":

@@ -102,7 +102,8 @@ def test_every_bad_option_is_one_line_exit_2_fast_and_the_vehicle_untouched(
     sitl.wait_for("SITL realtime", 30)  # up, and listening for whoever comes
     try:
         argv = [a.format(cfg=cfg, missing=tmp_path / "none.key") for a in argv]
-        args = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", "--arm", "--no-telemetry", *argv]
+        args = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", "--arm", "--engage", "on-arm"]
+        args += ["--no-telemetry", *argv]
         t0 = time.monotonic()
         done = run_cli(args, timeout=30)
         elapsed = time.monotonic() - t0

@@ -136,6 +136,8 @@ def test_a_mission_loaded_with_mavproxy_is_downloaded_by_the_service_and_flown(t
                 "--mavlink",
                 f"udpin:127.0.0.1:{service_port}",
                 "--arm",
+                "--engage",
+                "on-arm",
                 "--no-telemetry",
                 *ROV,
                 "--mission",

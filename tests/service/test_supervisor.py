@@ -32,7 +32,9 @@ PERIOD = 0.05
 
 
 def _sup(arm: bool = False, duration: float | None = None, resume: bool = True) -> Supervisor:
-    cfg = SupervisorConfig(255, arm, PERIOD, 0.5, 30.0, duration, resume=resume)
+    """--engage on-arm: these tests are about what follows engagement (tests/service/test_engagement.py is
+    about the operator's start)."""
+    cfg = SupervisorConfig(255, arm, PERIOD, 0.5, 30.0, duration, resume=resume, engage_on_arm=True)
     return Supervisor(cfg, 0.0)
 
 
@@ -47,7 +49,7 @@ def _state(t: float, verdict: Verdict = Verdict.OK) -> Intake:
 def _standby(s: Supervisor, armed: bool = True, mode: int = MODE_MANUAL) -> None:
     s.on_heartbeat(0.0, armed, mode, 12)
     s.on_param(0.1, "SYSID_MYGCS", 255.0)
-    assert s.phase is Phase.STANDBY
+    assert s.phase is Phase.READY  # on-arm: started by itself
 
 
 def _engaged(s: Supervisor, t: float = 10.0) -> None:
@@ -96,7 +98,7 @@ def test_never_arms_unless_asked_and_asks_for_the_streams() -> None:
     actions = s.on_param(0.1, "MAV_GCS_SYSID", 255.0)
     commands = [a.command for a in actions if isinstance(a, SendCommand)]
     assert MAV_CMD_COMPONENT_ARM_DISARM not in commands and MAV_CMD_DO_SET_MODE not in commands
-    assert commands == [511, 511] and s.phase is Phase.STANDBY and not s.we_armed
+    assert commands == [511, 511] and s.phase is Phase.READY and not s.we_armed
 
 
 def test_arm_asks_for_manual_and_arming_and_waits_for_the_heartbeat() -> None:
@@ -109,7 +111,7 @@ def test_arm_asks_for_manual_and_arming_and_waits_for_the_heartbeat() -> None:
     s.on_command_result(0.2, "mode", 0)
     assert s.phase is Phase.ARMING  # accepted, but not armed in MANUAL yet
     actions = s.on_heartbeat(0.3, True, MODE_MANUAL, 12)
-    assert s.phase is Phase.STANDBY and any(isinstance(a, SendCommand) for a in actions)
+    assert s.phase is Phase.READY and any(isinstance(a, SendCommand) for a in actions)
 
 
 def test_a_refused_arm_is_exit_1_and_nothing_to_disarm() -> None:
@@ -134,7 +136,7 @@ def test_disengaging_sends_a_short_neutral_burst_then_nothing() -> None:
     s = _sup()
     _engaged(s)
     actions = s.on_heartbeat(2.0, True, MODE_STABILIZE, 12)  # the operator takes over
-    assert s.phase is Phase.STANDBY and "guidance_disengaged" in _names(actions)
+    assert s.phase is Phase.READY and "guidance_disengaged" in _names(actions)
     neutrals = sum(isinstance(a, SendNeutral) for k in range(40) for a in s.tick(2.0 + 0.05 * k + 1e-6))
     assert neutrals == 5
     assert s.on_state(3.0, _state(11.0))[0] is Answer.SILENT
@@ -222,7 +224,7 @@ def test_every_transition_in_the_table_is_exercised() -> None:
 
 
 def test_a_mission_from_the_vehicle_is_fetched_before_arming_and_a_failure_is_exit_1() -> None:
-    cfg = SupervisorConfig(255, True, PERIOD, 0.5, 30.0, None, fetch_mission=True)
+    cfg = SupervisorConfig(255, True, PERIOD, 0.5, 30.0, None, fetch_mission=True, engage_on_arm=True)
     s = Supervisor(cfg, 0.0)
     s.on_heartbeat(0.0, False, MODE_MANUAL, 12)
     actions = s.on_param(0.1, "SYSID_MYGCS", 255.0)
