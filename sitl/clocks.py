@@ -1,6 +1,7 @@
 """The SITL's two clocks: realtime (wall clock x speedup) and lockstep (each state waits for its answer).
 
 Functions of the server, which holds the state they step; kept apart from it so that each reads whole.
+A lockstep clock held by a peer that is not there says so (`WaitWatch`): a silent wait looks like a hang.
 """
 
 from __future__ import annotations
@@ -9,10 +10,92 @@ import math
 import time
 from typing import TYPE_CHECKING
 
+from auv_npc.protocol.connection import parse_connection
+
 if TYPE_CHECKING:
     from auv_npc.sitl.server import SitlServer
 
 PHYSICS_STEP_S = 0.01
+WAIT_FIRST_NOTICE_S = 3.0  # wall time held before the first "waiting" line: well inside 5 s of the banner
+WAIT_NOTICE_EVERY_S = 5.0
+
+
+class WaitWatch:
+    """What a lockstep clock is held by, and when to say so: pure, the caller passes the wall time.
+
+    Two waits hold simulated time: for a ground station to ask for the state streams (before it, nothing
+    moves), and for the MANUAL_CONTROL answering a state. The first is told apart by whether anything at
+    all has come (nobody there, or a peer that stopped before asking); the second lasts from the first
+    unanswered wait after the last MANUAL_CONTROL, so that a deadline missed now and then, or a wait after
+    the vehicle was disarmed for a while, is not taken for a service that stopped answering.
+    """
+
+    def __init__(self, mavlink: str) -> None:
+        self.hint = _serve_hint(mavlink)
+        self.heard: float | None = None  # wall time of the last datagram from a ground station
+        self.since: float | None = None  # start of the present wait
+        self.kind: str | None = None  # "streams" or "answer": what the present wait is for
+        self.next_notice = math.inf
+
+    def on_datagram(self, now: float) -> None:
+        self.heard = now
+
+    def on_answer(self) -> None:
+        if self.kind == "answer":
+            self._end()
+
+    def on_streams(self) -> None:
+        if self.kind == "streams":
+            self._end()
+
+    def no_streams(self, now: float, sim_t: float) -> str | None:
+        """Called while no state stream is asked for: the line to log now, if one is due."""
+        if not self._waiting("streams", now):
+            return None
+        held = f"sim time held at {sim_t:.2f} s"
+        if self.heard is None:
+            return (
+                f"lockstep: waiting for the service: nothing has come from a ground station in "
+                f"{now - self.since:.1f} s of wall time ({held}); {self.hint}"
+            )
+        return (
+            f"lockstep: waiting for the service: a ground station was heard {now - self.heard:.1f} s ago but "
+            f"has not asked for the state streams in {now - self.since:.1f} s of wall time ({held}); "
+            "is it an `auv-npc serve` still starting, or one that stopped?"
+        )
+
+    def no_answer(self, now: float, sim_t: float, missed: int) -> str | None:
+        """Called while a state's answer is awaited: the line to log now, if one is due."""
+        if not self._waiting("answer", now):
+            return None
+        heard = "nothing since" if self.heard is None else f"last datagram {now - self.heard:.1f} s ago"
+        return (
+            f"lockstep: waiting for the service: no MANUAL_CONTROL for {now - self.since:.1f} s of wall time "
+            f"(sim time held at {sim_t:.2f} s, {missed} deadlines missed, {heard}); the service stopped "
+            f"answering: is it still running? {self.hint}"
+        )
+
+    def _waiting(self, kind: str, now: float) -> bool:
+        if self.kind != kind:
+            self.kind, self.since = kind, now
+            self.next_notice = self.since + WAIT_FIRST_NOTICE_S
+        if now < self.next_notice:
+            return False
+        self.next_notice = now + WAIT_NOTICE_EVERY_S
+        return True
+
+    def _end(self) -> None:
+        self.kind, self.since, self.next_notice = None, None, math.inf
+
+
+def _serve_hint(mavlink: str) -> str:
+    """Where a service must be to answer this SITL: the other end of its connection string."""
+    end = parse_connection(mavlink)
+    if end.kind == "udpout":
+        return f"is `auv-npc serve` listening on udpin:{end.host}:{end.port} (or udpin:0.0.0.0:{end.port})?"
+    if end.kind == "udpin":
+        return f"is `auv-npc serve` sending to this host's port {end.port} (udpout:HOST:{end.port})?"
+    return f"is `auv-npc serve` connected to {end}?"
 
 
 def run_lockstep(s: SitlServer) -> None:
@@ -30,7 +113,9 @@ def run_lockstep(s: SitlServer) -> None:
         if tick is None:
             s.receive(0.05)
             s.flush_events()
+            s.say_waiting(s.wait_watch.no_streams(time.monotonic(), s.t))
             continue
+        s.wait_watch.on_streams()
         if s.clock_started is None:
             s.clock_started = time.monotonic()
         s.emit_streams()
@@ -58,7 +143,9 @@ def await_answers(s: SitlServer, until: float) -> None:
                 s.missed_deadlines += 1
                 s.awaiting.popleft()
                 break
-            s.receive(remaining)
+            s.receive(min(remaining, WAIT_FIRST_NOTICE_S))
+            if len(s.awaiting) == pending:  # still unanswered: a wait that may need saying
+                s.say_waiting(s.wait_watch.no_answer(time.monotonic(), s.t, s.missed_deadlines))
 
 
 def run_realtime(s: SitlServer) -> None:

@@ -33,7 +33,7 @@ from auv_npc.protocol.signing import load_key
 from auv_npc.protocol.transport import Transport
 from auv_npc.sitl import reports
 from auv_npc.sitl.ardusub import SubState
-from auv_npc.sitl.clocks import PHYSICS_STEP_S, run_lockstep, run_realtime
+from auv_npc.sitl.clocks import PHYSICS_STEP_S, WaitWatch, run_lockstep, run_realtime
 from auv_npc.sitl.dynamics import PlantState, initial_state
 from auv_npc.sitl.faults import FaultPlan, parse_injection
 from auv_npc.sitl.gcs import GroundStationHandler
@@ -109,6 +109,7 @@ class SitlServer:
         self._last_heartbeat_wall = -math.inf
         self.stopping = False
         self.clock_started: float | None = None  # wall time when simulated time began to move
+        self.wait_watch = WaitWatch(config.mavlink)
 
     def _apply_link_params(self) -> None:
         """SIM_* parameters into the link model, keeping what is in flight and the counters."""
@@ -175,6 +176,7 @@ class SitlServer:
         if msg is None:
             return
         if isinstance(msg, ManualControl):
+            self.wait_watch.on_answer()
             # In lockstep the answer to a state counts from the instant that state was delivered.
             stamp = self._answered_state_stamp()
             self.manual_control_by_mode[self.modes.at(stamp, self.sub.mode)] += 1  # its state's mode
@@ -241,11 +243,17 @@ class SitlServer:
             ready, _, _ = select.select([self.transport], [], [], timeout)
             if not ready:
                 return
-        for frame in self.transport.receive(time.monotonic()):
+        now = time.monotonic()
+        for frame in self.transport.receive(now):
+            self.wait_watch.on_datagram(now)
             self._handle(frame)
             self.modes.note(self.t, self.sub.mode)
         if self.sub.events:
             self.flush_events()
+
+    def say_waiting(self, line: str | None) -> None:
+        if line is not None:
+            log.warning("%s", line)
 
     # ---- simulated time ------------------------------------------------------------------------------------
     def physics_step(self) -> None:

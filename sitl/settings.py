@@ -105,7 +105,12 @@ class SitlConfig:
         "realtime: wall clock x speedup; lockstep: each state waits for its command",
         choices=("realtime", "lockstep"),
     )
-    speedup: float = setting(1.0, "realtime speed factor", check=positive, metavar="K")
+    speedup: float = setting(
+        1.0,
+        "realtime speed factor (--clock realtime only: lockstep is as fast as the service answers)",
+        check=positive,
+        metavar="K",
+    )
     seed: int = setting(0, "link model seed (same seed, same run)")
     start: tuple[float, float, float] = setting(
         (0.0, 20.0, 0.0),
@@ -162,6 +167,11 @@ class SitlConfig:
 
     def __post_init__(self) -> None:
         validate(self)
+        if self.clock == "lockstep" and self.speedup != 1.0:
+            raise ValueError(
+                f"--clock lockstep and --speedup {self.speedup:g} do not go together: lockstep runs as fast "
+                "as the service answers, --speedup is for --clock realtime"
+            )
 
     @property
     def params(self) -> dict[str, float]:
