@@ -47,8 +47,10 @@ def _serve(args: argparse.Namespace) -> int:
     from auv_npc.service.cli import run
 
     code = run(args)
-    if args.out:
-        _draw_run_figures(Path(args.out))
+    if args.out:  # the run wrote into its own folder, which `latest` points at
+        from auv_npc.protocol.output_paths import LATEST
+
+        _draw_run_figures(Path(args.out) / LATEST)
     return code
 
 

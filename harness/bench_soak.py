@@ -61,7 +61,7 @@ def soak(out: Path, seconds: float, rate: float, every: float) -> dict[str, obje
     t = np.array([s[0] for s in samples])
     rss = np.array([s[1] for s in samples])
     warm = t >= min(WARM_UP_S, seconds / 4)
-    metrics = read_json(out / "metrics.json")
+    metrics = read_json(out / "latest" / "metrics.json")  # the run's own folder
     return {
         "seconds": seconds,
         "rate_hz": rate,

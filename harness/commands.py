@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
 from auv_npc.harness.launch import fly, start_recorder, stop_recorder
 from auv_npc.harness.offline import PlantOptions, SimResult, simulate, write_outputs
-from auv_npc.protocol.output_paths import ready_folder
+from auv_npc.protocol.output_paths import LATEST, ready_folder
 from auv_npc.protocol.vehicle_profile import load_profile
 from auv_npc.service.control import ControllerConfig, preset
 from auv_npc.service.pilot import profile_damping
@@ -97,6 +98,14 @@ def run_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _beside(run: Path, out: Path) -> None:
+    """The service's results, kept in its run's own folder, copied to where the demo shows them: the
+    demo's folder keeps its layout (README) however many times it runs, and every run stays whole."""
+    for name in ("metrics.json", "errors.png", "wrench.png", "path.png"):
+        if (run / name).is_file():
+            shutil.copyfile(run / name, out / name)
+
+
 def run_demo(args: argparse.Namespace) -> int:
     """The embedded set-up: SITL (lockstep) + service + recorder as processes on loopback, Example 5."""
     out = ready_folder(Path(args.out))
@@ -114,6 +123,7 @@ def run_demo(args: argparse.Namespace) -> int:
         )
     finally:
         stop_recorder(recorder)
+    _beside(out / LATEST, out)
     print(summary_line(metrics))
     print(
         f"lockstep: {report['sim_time_s']:.0f} s simulated in {report['stepping_wall_time_s']:.2f} s "
@@ -128,7 +138,8 @@ def run_demo(args: argparse.Namespace) -> int:
     )
     figures = plot_recording(mcap, out / "from-mcap")
     print(
-        f"wrote {out}/: metrics.json, sitl.json, errors.png, wrench.png, path.png, run.mcap, and from the "
+        f"wrote {out}/: metrics.json, sitl.json, errors.png, wrench.png, path.png, run.mcap (the service's "
+        f"own run in {(out / LATEST).resolve().name}/, which {LATEST} points at), and from the "
         f"recording alone {', '.join(f.name for f in figures)} in {out / 'from-mcap'}/"
     )
     print(

@@ -122,7 +122,8 @@ def fly(
     middle: Middle | None = None,
     service_env: dict[str, str] | None = None,
 ) -> tuple[dict[str, object], dict[str, object]]:
-    """SITL + service until both end on their own: (service metrics.json, sitl.json), both written to out."""
+    """SITL + service until both end on their own: (service metrics.json, sitl.json). The SITL writes into
+    out, the service into a run folder of its own in it, `out/latest` (its figures are drawn there)."""
     out.mkdir(parents=True, exist_ok=True)
     sitl, service = start_pair(out, sitl_args, [*serve_args, "--out", str(out)], middle, service_env)
     try:
@@ -136,11 +137,14 @@ def fly(
     finally:
         sitl.stop()
         service.stop()
-    if (out / "trace.npz").is_file():
+    from auv_npc.protocol.output_paths import LATEST
+
+    run = out / LATEST
+    if (run / "trace.npz").is_file():
         from auv_npc.shore.figures import figures_from_trace
 
-        figures_from_trace(out / "trace.npz")
-    metrics = read_json(out / "metrics.json")
+        figures_from_trace(run / "trace.npz")
+    metrics = read_json(run / "metrics.json")
     from auv_npc.harness.truth import truth_metrics
 
     metrics.update(truth_metrics(out, metrics) or {})

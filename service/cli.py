@@ -24,12 +24,14 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from auv_npc.protocol.output_paths import ready_folder
+    import dataclasses
+
+    from auv_npc.protocol.output_paths import new_run_folder
     from auv_npc.service.events import EventLog
     from auv_npc.service.run import serve
     from auv_npc.service.settings import config_from_args
 
     config = config_from_args(args)  # every value is checked before the link opens, and the folder made
-    if config.out is not None:
-        ready_folder(config.out)
+    if config.out is not None:  # this run's own folder in it, `latest` pointing there: no run overwritten
+        config = dataclasses.replace(config, out=new_run_folder(config.out))
     return serve(config, EventLog())

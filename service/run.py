@@ -256,7 +256,9 @@ def peak_rss_mb() -> float:
 
 
 def write_report(config: ServiceConfig, loop: ServiceLoop, out_dir: Path) -> None:
-    """metrics.json and trace.npz (a shore tool draws the figures from it: no matplotlib on the vehicle)."""
+    """metrics.json and trace.npz (a shore tool draws the figures from it: no matplotlib on the vehicle),
+    into `out_dir`: the run's own folder, made new at the start (`new_run_folder`, `serve`'s CLI), so that
+    nothing of another run is overwritten; made again here only if it went away during the run."""
     from auv_npc.service.report.trace_file import write_trace
 
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -17,6 +17,21 @@ def test_example_service_config_loads_into_a_valid_config() -> None:
     assert config.zenoh.mode == "client" and config.zenoh.connect == ("tcp/192.168.2.1:7447",)
 
 
+def test_the_unit_never_restarts_a_bad_setting_and_gives_up_on_a_start_that_keeps_failing() -> None:
+    sections: dict[str, dict[str, str]] = {}
+    for line in (DEPLOY / "auv-npc.service").read_text().splitlines():
+        if line.startswith("["):
+            section = sections.setdefault(line.strip("[]"), {})
+        elif "=" in line and not line.startswith("#"):
+            key, _, value = line.partition("=")
+            section[key] = value
+    assert sections["Service"]["Restart"] == "on-failure"
+    assert sections["Service"]["RestartPreventExitStatus"] == "2"  # a bad setting: the same every start
+    unit = sections["Unit"]  # systemd reads the start limit from [Unit] only
+    assert int(unit["StartLimitBurst"]) <= 10 and int(unit["StartLimitIntervalSec"]) >= 60
+    assert str(config_from_file(DEPLOY / "serve.toml").out) == "/var/lib/auv-npc/runs"
+
+
 def test_router_config_is_one_zenoh_accepts() -> None:
     config = zenoh.Config.from_file(str(DEPLOY / "zenohd.json5"))
     assert '"router"' in config.get_json("mode")

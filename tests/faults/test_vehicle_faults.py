@@ -13,7 +13,7 @@ pytestmark = pytest.mark.integration
 
 
 def _trace(out: Path) -> np.ndarray:
-    return np.load(out / "trace.npz")["t"]  # mission time of every state answered by the controller
+    return np.load(out / "latest" / "trace.npz")["t"]  # mission time of every state the controller answered
 
 
 def test_implausible_states_get_neutral_an_event_and_guidance_resumes(tmp_path: Path) -> None:

@@ -34,7 +34,7 @@ def test_example_5_through_mavlink_in_lockstep(tmp_path: Path) -> None:
     assert metrics["states_received"] == 8001 and metrics["dropped_states"] == 0
     assert sitl["commands_applied"] >= 8000 and not sitl["commands_ignored"]
     for name in ("errors.png", "wrench.png", "path.png"):
-        assert (tmp_path / name).stat().st_size > 10_000
+        assert (tmp_path / "latest" / name).stat().st_size > 10_000  # drawn in the run's folder
 
 
 def test_lockstep_is_reproducible_with_a_rough_link(tmp_path: Path) -> None:
@@ -100,7 +100,7 @@ def test_sigterm_sends_neutral_disarms_and_exits_0(tmp_path: Path) -> None:
     assert report["last_manual_control"] == [0, 0, 500, 0]
     assert report["armed"] is False
     assert report["commands_applied"] > 20
-    metrics = read_json(tmp_path / "metrics.json")
+    metrics = read_json(tmp_path / "latest" / "metrics.json")
     assert metrics["stop_reason"] == "SIGTERM"
 
 
@@ -132,7 +132,7 @@ def test_realtime_at_speedup_tracks_like_lockstep(tmp_path: Path) -> None:
     finally:
         service.stop()
         sitl.stop()
-    rt = read_json(tmp_path / "metrics.json")
+    rt = read_json(tmp_path / "latest" / "metrics.json")
     assert rt["diverged"] is False and lock_metrics["diverged"] is False
     assert rt["duration_s"] == pytest.approx(120.0, abs=0.1)
     assert rt["rms_position_m"] <= 0.10

@@ -45,7 +45,7 @@ def test_bluerov2_lawnmower_at_half_a_second_of_delay_holds_track_and_depth(tmp_
     assert metrics["rms_cross_track_m"] <= 0.10  # after the first leg
     assert metrics["rms_depth_error_m"] <= 0.10  # the buoyancy offset on: doing nothing, it would sink
     assert metrics["events"]["mission_leg"] == 7
-    assert (tmp_path / "mission.png").stat().st_size > 10_000
+    assert (tmp_path / "latest" / "mission.png").stat().st_size > 10_000
 
 
 def test_infante_lawnmower_at_two_seconds_of_delay(tmp_path: Path) -> None:
@@ -76,7 +76,10 @@ def test_after_a_takeover_the_mission_resumes_on_the_path_and_ends_where_it_woul
     )
     first, second = metrics["engagements"]
     assert first["to_s"] <= 200.0 and second["from_s"] >= 220.0  # mission time ran on through the takeover
-    trace, untouched = np.load(tmp_path / "trace.npz"), np.load(tmp_path / "plain" / "trace.npz")
+    trace, untouched = (
+        np.load(tmp_path / "latest" / "trace.npz"),
+        np.load(tmp_path / "plain" / "latest" / "trace.npz"),
+    )
 
     def worst_after(run: np.lib.npyio.NpzFile, t0: float) -> float:
         return float(np.max(np.abs(run["cross_track"][run["t"] > t0])))
@@ -152,7 +155,7 @@ def test_a_mission_loaded_with_mavproxy_is_downloaded_by_the_service_and_flown(t
                 p.stop()
         mavproxy.kill()  # it has done its part; its own shutdown is slow and not under test
         mavproxy.wait(10)
-    metrics = read_json(tmp_path / "metrics.json")
+    metrics = read_json(tmp_path / "latest" / "metrics.json")
     assert metrics["mission_items"] == len(SQUARE.splitlines()) - 1  # home and every item, as uploaded
     assert metrics["stop_reason"].startswith("mission flown to its end")
     assert metrics["rms_cross_track_m"] <= 0.10

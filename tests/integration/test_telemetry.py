@@ -200,7 +200,7 @@ def test_a_router_killed_mid_flight_leaves_published_equal_to_what_the_recorder_
     finally:
         router.kill()
         router.wait()
-    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    metrics = json.loads((tmp_path / "out" / "latest" / "metrics.json").read_text())
     with mcap.open("rb") as f:
         recorded = make_reader(f).get_summary().statistics.message_count
     published, unheard = metrics["telemetry_published"], metrics["telemetry_unheard"]
