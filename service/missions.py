@@ -1,7 +1,9 @@
 """What `serve --mission` names, turned into the reference the service flies. Pure but for reading the file.
 
 - `paper-circle`: the paper's Example 5 (a fixed path; the vehicle starts 20 m off it, as in the paper);
-- `lawnmower`: the standard survey at 60 % of the profile's speed limit, from where the vehicle is;
+- `lawnmower`: a survey of parallel lines (the standard one unless the settings shape it: length, width,
+  spacing, heading, depth) at 60 % of the profile's speed limit or --mission-speed, joined from where the
+  vehicle is;
 - `FILE.toml`: a mission file (waypoints in local metres, or a lawnmower from a few numbers);
 - `FILE.plan`: a QGroundControl plan, converted about the vehicle's GPS_GLOBAL_ORIGIN (the frame its
   LOCAL_POSITION_NED is in), or the plan's own home if the vehicle reports none;
@@ -18,11 +20,13 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from auv_npc.protocol.vehicle_profile import VehicleProfile
 from auv_npc.service.mission import (
     CircleMission,
     GeoOrigin,
+    Lawnmower,
     MissionItem,
     MissionPlan,
     MissionReference,
@@ -34,7 +38,10 @@ from auv_npc.service.mission import (
     mission_from_items,
     read_plan,
 )
-from auv_npc.service.mission.named import STANDARD_SURVEY, SURVEY_SPEED_FRACTION
+from auv_npc.service.mission.named import STANDARD_SURVEY, SURVEY_DEPTH_M, SURVEY_SPEED_FRACTION
+
+if TYPE_CHECKING:
+    from auv_npc.service.settings import ServiceConfig
 
 NAMED = ("paper-circle", "lawnmower", "vehicle")
 START_JOIN_M = 1.0  # a vehicle nearer than this to the first waypoint starts there: no extra leg
@@ -43,8 +50,22 @@ START_JOIN_M = 1.0  # a vehicle nearer than this to the first waypoint starts th
 @dataclass(frozen=True)
 class MissionSpec:
     name: str  # the setting as given
-    speed: float | None = None  # m/s for plans and vehicle missions (default: 60 % of the profile's limit)
-    depth: float = 0.0  # m, for the named missions
+    speed: float | None = None  # m/s for the lawnmower, plans and vehicle missions (default: 60 % of the
+    # profile's limit)
+    depth: float = 0.0  # m, for the circle (the pilot holds the depth it began at instead)
+    survey: Lawnmower = STANDARD_SURVEY  # the lawnmower's lines
+    survey_depth: float = SURVEY_DEPTH_M  # m, positive down: the depth the lawnmower is flown at
+
+    @classmethod
+    def from_settings(cls, config: ServiceConfig) -> MissionSpec:
+        """The mission `serve`'s settings name, with the lawnmower shaped by its own."""
+        survey = Lawnmower(
+            length=config.lawnmower_length,
+            width=config.lawnmower_width,
+            spacing=config.lawnmower_spacing,
+            heading=math.radians(config.lawnmower_heading),
+        )
+        return cls(config.mission, config.mission_speed, survey=survey, survey_depth=config.lawnmower_depth)
 
     @property
     def kind(self) -> str:
@@ -72,7 +93,7 @@ class MissionSpec:
         if kind == "paper-circle":
             return None
         if kind == "lawnmower":
-            return lawnmower_plan(STANDARD_SURVEY, self.cruise(profile), self.depth, name="lawnmower")
+            return lawnmower_plan(self.survey, self.cruise(profile), self.survey_depth, name="lawnmower")
         if kind == "vehicle":
             return mission_from_items(items, self.cruise(profile), origin)
         if kind == "plan":

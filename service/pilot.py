@@ -158,8 +158,8 @@ class Pilot:
 
     def depth_at(self, t: float) -> DepthSample:
         assert self.reference is not None
-        if self.mission.kind in ("paper-circle", "lawnmower") and self._hold_depth is not None:
-            return DepthSample(self._hold_depth, 0.0, 0.0)  # planar missions keep the depth they began at
+        if self.mission.kind == "paper-circle" and self._hold_depth is not None:
+            return DepthSample(self._hold_depth, 0.0, 0.0)  # the planar circle keeps the depth it began at
         return self.reference.depth(t)
 
     def fly(

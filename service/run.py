@@ -43,7 +43,7 @@ DISARM_WAIT_S = 2.0
 
 def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
     profile = load_profile(config.profile)
-    spec = MissionSpec(config.mission, config.mission_speed)
+    spec = MissionSpec.from_settings(config)
     controller_config = preset(
         config.preset,
         delay=config.delay,

@@ -55,9 +55,31 @@ class ServiceConfig:
     )
     mission_speed: float | None = setting(
         None,
-        "m/s for plans and vehicle missions (default: 60 % of the profile's speed limit)",
+        "m/s for the lawnmower, plans and vehicle missions (default: 60 % of the profile's speed limit)",
         check=positive,
         metavar="MPS",
+    )
+    # --mission lawnmower: the standard survey by default (docs/missions.md); its speed is --mission-speed
+    lawnmower_length: float = setting(
+        40.0, "lawnmower: length of each line, m", check=in_range(1.0, 10_000.0), metavar="M"
+    )
+    lawnmower_width: float = setting(
+        30.0,
+        "lawnmower: across the lines, m: a line every --lawnmower-spacing from 0 to this (30 m: 4 lines)",
+        check=in_range(1.0, 10_000.0),
+        metavar="M",
+    )
+    lawnmower_spacing: float = setting(
+        10.0, "lawnmower: between lines, m (at most the width)", check=in_range(0.5, 10_000.0), metavar="M"
+    )
+    lawnmower_heading: float = setting(
+        0.0,
+        "lawnmower: direction of the first line, deg clockwise from north; the next lie to its starboard",
+        check=in_range(-360.0, 360.0),
+        metavar="DEG",
+    )
+    lawnmower_depth: float = setting(
+        2.0, "lawnmower: depth held, m, positive down", check=in_range(0.0, 1_000.0), metavar="M"
     )
     after_takeover: str = setting(
         "resume",
@@ -136,10 +158,19 @@ class ServiceConfig:
 
     def __post_init__(self) -> None:
         validate(self)
+        _lawnmower_fits(self)
 
     @property
     def control_period(self) -> float:
         return 1.0 / self.rate_hz
+
+
+def _lawnmower_fits(config: ServiceConfig) -> None:
+    if config.lawnmower_spacing > config.lawnmower_width:
+        raise ValueError(
+            f"lawnmower_spacing (--lawnmower-spacing) = {config.lawnmower_spacing:g} is more than "
+            f"lawnmower_width (--lawnmower-width) = {config.lawnmower_width:g}: a lawnmower needs two lines"
+        )
 
 
 def add_serve_options(parser: argparse.ArgumentParser) -> None:

@@ -11,9 +11,10 @@ from auv_npc.service.mission.depth import DepthSample
 from auv_npc.service.mission.lawnmower import Lawnmower, lawnmower_plan
 from auv_npc.service.mission.reference import Leg, MissionReference, build_reference
 
-# The standard survey: four 40 m lines 10 m apart (7 legs), at 60 % of the profile's speed limit.
+# The standard survey: four 40 m lines 10 m apart (7 legs) at 2 m, at 60 % of the profile's speed limit.
 STANDARD_SURVEY = Lawnmower(length=40.0, width=30.0, spacing=10.0)
 SURVEY_SPEED_FRACTION = 0.6
+SURVEY_DEPTH_M = 2.0
 
 
 @dataclass(frozen=True)

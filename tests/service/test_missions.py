@@ -1,9 +1,13 @@
+import re
 from pathlib import Path
 
 import pytest
 
+from auv_npc.cli.main import build_parser
 from auv_npc.protocol.vehicle_profile import load_profile
+from auv_npc.service.mission.named import STANDARD_SURVEY
 from auv_npc.service.missions import MissionSpec, mission_problem
+from auv_npc.service.settings import ServiceConfig, config_from_args
 
 ROV = load_profile("bluerov2-heavy")
 
@@ -47,3 +51,58 @@ def test_a_mission_too_fast_for_the_vehicle_is_refused(tmp_path: Path) -> None:
     assert "at least 2 waypoints" in (mission_problem(str(tmp_path / "one.toml")) or "")
     (tmp_path / "bad.plan").write_text("{not json")
     assert mission_problem(str(tmp_path / "bad.plan")) is not None
+
+
+def _config(*argv: str) -> ServiceConfig:
+    return config_from_args(build_parser().parse_args(["serve", "--mission", "lawnmower", *argv]))
+
+
+def test_the_default_lawnmower_is_the_standard_survey_at_2_m() -> None:
+    spec = MissionSpec.from_settings(_config())
+    assert spec.survey == STANDARD_SURVEY and spec.survey_depth == 2.0 and spec.speed is None
+    plan = spec.plan(ROV)
+    assert plan is not None and len(plan.waypoints) == 8 and plan.depth == 2.0  # 4 lines, 7 legs
+    assert spec.reference(ROV).depth(100.0).z == 2.0
+
+
+def test_the_operator_shapes_the_lawnmower_from_the_command_line() -> None:
+    config = _config(
+        *("--lawnmower-length", "20", "--lawnmower-width", "12", "--lawnmower-spacing", "4"),
+        *("--lawnmower-heading", "90", "--lawnmower-depth", "3.5", "--mission-speed", "0.25"),
+    )
+    spec = MissionSpec.from_settings(config)
+    plan = spec.plan(ROV)
+    assert plan is not None and plan.speed == 0.25 and plan.depth == 3.5
+    points = [(round(w.north, 9) + 0.0, round(w.east, 9) + 0.0) for w in plan.waypoints]
+    assert len(points) == 8  # lines at 0, 4, 8 and 12 m
+    # the first line runs east (90 deg), the next lie to its starboard: south
+    assert points[:3] == [(0.0, 0.0), (0.0, 20.0), (-4.0, 20.0)]
+    assert points[-1] == (-12.0, 0.0)
+    ref = spec.reference(ROV)
+    assert ref.depth(ref.end_time).z == 3.5 and {leg.speed for leg in ref.legs} <= {0.25}
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["--lawnmower-spacing", "40"],
+            "lawnmower_spacing (--lawnmower-spacing) = 40 is more than lawnmower_",
+        ),
+        (["--lawnmower-width", "5"], "is more than lawnmower_width (--lawnmower-width) = 5"),
+        (["--lawnmower-length", "0"], "lawnmower_length (--lawnmower-length) = 0: must be in 1..10000"),
+        (["--lawnmower-spacing", "-1"], "must be in 0.5..10000"),
+        (["--lawnmower-heading", "400"], "must be in -360..360"),
+        (["--lawnmower-depth", "-2"], "lawnmower_depth (--lawnmower-depth) = -2: must be in 0..1000"),
+    ],
+)
+def test_a_lawnmower_that_cannot_be_flown_is_one_line(argv: list[str], message: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(message)) as exc:
+        _config(*argv)
+    assert "\n" not in str(exc.value)
+
+
+def test_a_file_spacing_wider_than_the_width_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "s.toml").write_text("lawnmower_width = 8.0\nlawnmower_spacing = 10.0\n")
+    with pytest.raises(ValueError, match="lawnmower needs two lines"):
+        config_from_args(build_parser().parse_args(["serve", "--config", str(tmp_path / "s.toml")]))
