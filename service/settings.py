@@ -93,7 +93,12 @@ class ServiceConfig:
     duration: float | None = setting(
         None, "stop after this much vehicle time from the first state, s", check=positive, metavar="S"
     )
-    out: Path | None = setting(None, "write metrics.json and trace.npz here on exit", metavar="DIR")
+    out: Path | None = setting(
+        None,
+        "write metrics.json and trace.npz on exit into a new folder DIR/YYYYMMDD-HHMMSS, DIR/latest "
+        "pointing at it",
+        metavar="DIR",
+    )
     sysid: int = setting(GCS_SYSID, "our MAVLink system id (the vehicle's SYSID_MYGCS)", check=_ID)
     compid: int = setting(SERVICE_COMPID, "our MAVLink component id", check=_ID)
     vehicle_sysid: int = setting(VEHICLE_SYSID, "the autopilot's system id", check=_ID)

@@ -102,7 +102,8 @@ class SitlConfig:
     )
     clock: str = setting(
         "realtime",
-        "realtime: wall clock x speedup; lockstep: each state waits for its command",
+        "realtime: wall clock x speedup; lockstep: each state waits for its command (and says every 5 s "
+        "what it waits for when nothing answers)",
         choices=("realtime", "lockstep"),
     )
     speedup: float = setting(
