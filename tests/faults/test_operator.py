@@ -183,5 +183,5 @@ def test_the_wrong_profile_is_stopped_within_5_s_of_engaging_with_exit_3(tmp_pat
     stopped = next(line for line in text.splitlines() if "profile_mismatch" in line)
     t = [float(line.split(" t=")[1].split("s")[0]) for line in (engaged, stopped)]
     assert t[1] - t[0] <= 5.0 and "'infante'" in stopped, (engaged, stopped)
-    metrics = read_json(tmp_path / "metrics.json")
+    metrics = read_json(tmp_path / "latest" / "metrics.json")
     assert metrics["exit_code"] == 3 and "infante" in str(metrics["profile_mismatch"])
