@@ -128,6 +128,19 @@ class GpsGlobalOrigin(Message):
 
 
 @dataclass(frozen=True, slots=True)
+class EkfStatusReport(Message):
+    """The EKF's health; `flags` are EKF_STATUS_FLAGS (ArduPilot streams it in its EXTRA3 group)."""
+
+    NAME: ClassVar[str] = "EKF_STATUS_REPORT"
+    flags: int
+    velocity_variance: float = 0.0
+    pos_horiz_variance: float = 0.0
+    pos_vert_variance: float = 0.0
+    compass_variance: float = 0.0
+    terrain_alt_variance: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
 class Statustext(Message):
     NAME: ClassVar[str] = "STATUSTEXT"
     severity: int

@@ -8,7 +8,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-_TEXT_KEYS = {"name": True, "source": True, "description": False}  # key -> required
+_TEXT_KEYS = {"name": True, "source": True, "description": False, "frame": False}  # key -> required
 
 _RULES = {
     "positive": (lambda v: v > 0, "> 0"),
@@ -24,6 +24,7 @@ class ProfileFields:
     source: str
     description: str
     sections: dict[str, dict[str, float]]
+    frame: str = ""  # ArduSub's frame name (FRAME_CONFIG), "" if the profile names none
 
 
 def read_profile_text(path: Path) -> str:
@@ -47,8 +48,32 @@ def parse_profile_file(text: str, where: str, sections: dict[str, type]) -> Prof
     texts = {key: _text(data, key, required, where) for key, required in _TEXT_KEYS.items()}
     parsed = {name: _section(data, name, cls, where) for name, cls in sections.items()}
     return ProfileFields(
-        name=texts["name"], source=texts["source"], description=texts["description"], sections=parsed
+        name=texts["name"],
+        source=texts["source"],
+        description=texts["description"],
+        sections=parsed,
+        frame=_frame(texts["frame"], where),
     )
+
+
+# ArduSub's FRAME_CONFIG values (ardupilot.org/sub/docs/sub-frames.html, "Sub Frame Configurations"):
+# BlueROV2 is "vectored" (6 thrusters), BlueROV2 Heavy "vectored_6dof" (8 thrusters).
+FRAME_CONFIGS = {
+    "bluerov1": 0,
+    "vectored": 1,
+    "vectored_6dof": 2,
+    "vectored_6dof_90": 3,
+    "simplerov_3": 4,
+    "simplerov_4": 5,
+    "simplerov_5": 6,
+}
+
+
+def _frame(value: str, where: str) -> str:
+    if value and value not in FRAME_CONFIGS:
+        known = ", ".join(FRAME_CONFIGS)
+        raise ValueError(f"{where}: frame {value!r} is not an ArduSub frame; known: {known}")
+    return value
 
 
 def _text(data: dict, key: str, required: bool, where: str) -> str:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from auv_npc.protocol.profile_file import parse_profile_file, read_profile_text
+from auv_npc.protocol.profile_file import FRAME_CONFIGS, parse_profile_file, read_profile_text
 
 PROFILE_PACKAGE_DIR = "profiles"
 
@@ -127,6 +127,12 @@ class VehicleProfile:
     manual_control: ManualControlScale
     planning: PlanningLimits
     description: str = ""
+    frame: str = ""  # ArduSub's frame (a FRAME_CONFIGS name), "" if the profile names none
+
+    @property
+    def frame_config(self) -> int | None:
+        """The FRAME_CONFIG value the vehicle should report, None if the profile names no frame."""
+        return FRAME_CONFIGS[self.frame] if self.frame else None
 
     @property
     def nominal_inertia(self) -> tuple[float, float, float]:
@@ -204,7 +210,13 @@ def load_profile(name_or_path: str | Path) -> VehicleProfile:
     text, where = _profile_source(name_or_path)
     fields = parse_profile_file(text, where, SECTIONS)
     sections = {name: cls(**fields.sections[name]) for name, cls in SECTIONS.items()}
-    return VehicleProfile(name=fields.name, source=fields.source, description=fields.description, **sections)
+    return VehicleProfile(
+        name=fields.name,
+        source=fields.source,
+        description=fields.description,
+        frame=fields.frame,
+        **sections,
+    )
 
 
 def _profile_source(name_or_path: str | Path) -> tuple[str, str]:

@@ -15,6 +15,8 @@ from typing import Protocol
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
+    EkfStatusReport,
+    GpsGlobalOrigin,
     Heartbeat,
     LocalPositionNed,
     Message,
@@ -153,6 +155,14 @@ class ServiceLoop:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
+        elif isinstance(msg, EkfStatusReport):
+            self.sup.preflight.ekf(msg.flags)
+        elif isinstance(msg, GpsGlobalOrigin):
+            self.sup.preflight.origin(msg.latitude / 1e7, msg.longitude / 1e7)
+        if isinstance(msg, LocalPositionNed):  # after any answer: the preflight times the streams
+            self.sup.preflight.position(now, msg.time_boot_ms / 1000.0)
+        elif isinstance(msg, Attitude):
+            self.sup.preflight.attitude(now)
 
     def on_state(self, state: VehicleState, now: float, t_in: int) -> None:
         """The critical path: vet, decide, fly, send; then what the command did not need."""
@@ -243,6 +253,7 @@ class ServiceLoop:
                 if planned is not None:
                     if planned.note:
                         self.events.emit("warn", "mission_origin", planned.note)
+                    self.sup.preflight.mission_extent(planned.extent_m)
                     self.execute(self.sup.on_mission(now, planned.problem), now)
                 self._commands_due(now)
                 deadline = wake = min(self.sup.next_deadline(), self.sender.next_deadline())

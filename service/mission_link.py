@@ -9,6 +9,7 @@ from auv_npc.protocol.messages import Message, Statustext
 from auv_npc.service.mission_fetch import OriginFetch, VehicleMissionFetch
 from auv_npc.service.phases import Emit
 from auv_npc.service.pilot import Pilot
+from auv_npc.service.preflight import reference_extent
 from auv_npc.service.vehicle_link import VehicleLink
 
 SEVERITY_INFO = 6
@@ -18,6 +19,14 @@ SEVERITY_INFO = 6
 class Planned:
     problem: str | None  # None: the mission is planned and flyable
     note: str = ""
+    extent_m: float | None = None  # the farthest the mission goes from the origin (the preflight's)
+
+
+def mission_extent(pilot: Pilot) -> float:
+    """How far from the origin the pilot's mission goes, laid out as planned (not yet from the vehicle)."""
+    spec = pilot.mission
+    ref = spec.reference(pilot.profile, None, pilot.prepared_origin, pilot.mission_items)
+    return reference_extent(ref.sample, ref.end_time)
 
 
 class MissionLink:
@@ -55,7 +64,7 @@ class MissionLink:
             self.pilot.prepare(result.origin, result.items)
         except ValueError as exc:
             return Planned(str(exc))
-        return Planned(None, result.note)
+        return Planned(None, result.note, mission_extent(self.pilot))
 
     def _send(self, messages: list[Message]) -> None:
         for m in messages:

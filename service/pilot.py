@@ -119,6 +119,11 @@ class Pilot:
         self.restart()
 
     @property
+    def prepared_origin(self) -> GeoOrigin | None:
+        """The vehicle's origin the mission was planned about (None: none, or not one that needs it)."""
+        return self._origin
+
+    @property
     def mission_items(self) -> tuple[MissionItem, ...]:
         """The items downloaded from the vehicle (none for other missions)."""
         return self._items

@@ -29,8 +29,10 @@ from auv_npc.service.control.reference import PathSample
 from auv_npc.service.events import EventLog
 from auv_npc.service.intake import Limits, StateIntake
 from auv_npc.service.loop import ServiceLoop
+from auv_npc.service.mission_link import mission_extent
 from auv_npc.service.missions import MissionSpec
 from auv_npc.service.pilot import Pilot, profile_damping
+from auv_npc.service.preflight import Expectations
 from auv_npc.service.report.metrics import Trace
 from auv_npc.service.report.mission_metrics import mission_errors, scoring_window, summarise_mission
 from auv_npc.service.settings import ServiceConfig, settings_of
@@ -63,6 +65,15 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
             duration=config.duration,
             resume=config.after_takeover == "resume",
             fetch_mission=spec.needs_origin,
+            preflight=Expectations(
+                profile=profile.name,
+                frame=profile.frame_config,
+                needs_origin=spec.needs_origin,
+                mission=config.mission,
+                radius_m=config.operating_radius_m,
+                period=config.control_period,
+                signing=config.signing_key_file is not None,
+            ),
         ),
         time.monotonic(),
     )
@@ -73,6 +84,8 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
         gap_s=config.stale_timeout,
     )
     pilot = Pilot(controller_config, spec, profile, config.vehicle_sysid, config.full_scale)
+    if not spec.needs_origin:  # planned now; the others once the vehicle's origin (and mission) came
+        supervisor.preflight.mission_extent(mission_extent(pilot))
     intake = StateIntake(limits)
     return ServiceLoop(
         link,

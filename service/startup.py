@@ -14,6 +14,7 @@ from auv_npc.protocol.vehicle_commands import result_name, set_mode
 from auv_npc.service.phases import Action, Emit, FetchMission, RequestParams, SendCommand
 
 SYSID_PARAMS = ("SYSID_MYGCS", "MAV_GCS_SYSID")  # MAV_GCS_SYSID: newer firmware's name
+FRAME_PARAM = "FRAME_CONFIG"  # asked for with them: the preflight checks it against the profile
 RETRY_S = 1.0
 MAX_TRIES = 5
 ARM_CONFIRM_S = 3.0  # after the ACKs, the HEARTBEAT must show armed in MANUAL within this
@@ -64,7 +65,7 @@ class Startup:
             )
         self.tries += 1
         self.next_try = now + RETRY_S
-        return StartupStep((RequestParams(SYSID_PARAMS),))
+        return StartupStep((RequestParams((*SYSID_PARAMS, FRAME_PARAM)),))
 
     def gcs_id(self, now: float, name: str, value: float) -> StartupStep:
         if name not in SYSID_PARAMS:

@@ -7,7 +7,7 @@ and mode as its HEARTBEAT says, the mission clock and every timer; the loop arou
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_MANUAL, MSG_ID_ATTITUDE, MSG_ID_LOCAL_POSITION_NED
 from auv_npc.protocol.vehicle_commands import message_interval, result_name
@@ -29,6 +29,7 @@ from auv_npc.service.phases import (
     SendNeutral,
     SendTimesync,
 )
+from auv_npc.service.preflight import Expectations, Preflight
 from auv_npc.service.rate import RateMonitor
 from auv_npc.service.startup import RETRY_S, Startup, StartupStep
 
@@ -46,6 +47,7 @@ class SupervisorConfig:
     flight_modes: frozenset[int] = frozenset({MODE_MANUAL})
     resume: bool = True  # after a takeover: go on with the mission clock (False: restart it at 0)
     fetch_mission: bool = False  # the origin (and maybe the mission) must come from the vehicle first
+    preflight: Expectations = field(default_factory=Expectations)  # by the profile and settings
 
 
 def _ev(level: str, name: str, message: str, t: float | None = None, **fields: object) -> Emit:
@@ -77,6 +79,7 @@ class Supervisor:
         self._mission_t: float | None = None
         self.flight_time: float | None = None  # mission time of the state last answered with FLY
         self.mission_start_vehicle_time: float | None = None  # the vehicle's clock at mission time 0
+        self.preflight = Preflight(config.preflight)
 
     # ---- phases --------------------------------------------------------------------------------------------
     def _go(self, event: str, now: float) -> list[Action]:
@@ -130,6 +133,7 @@ class Supervisor:
     def on_heartbeat(self, now: float, armed: bool, mode: int, vehicle_type: int) -> list[Action]:
         changed = (armed, mode) != (self.armed, self.mode)
         self.armed, self.mode = armed, mode
+        self.preflight.heartbeat(vehicle_type)
         out: list[Action] = []
         if self.phase is Phase.WAIT_VEHICLE:
             out.append(_ev("info", "vehicle_found", f"autopilot type {vehicle_type}", armed=armed, mode=mode))
@@ -161,6 +165,7 @@ class Supervisor:
         return out
 
     def on_param(self, now: float, name: str, value: float) -> list[Action]:
+        self.preflight.param(name, value)
         if self.phase is not Phase.CHECK_SYSID:
             return []
         return self._startup(self.startup.gcs_id(now, name, value), now)
@@ -271,7 +276,7 @@ class Supervisor:
             out += self._startup(self.startup.arming_timeout(now), now)
         elif self.phase in RUNNING:
             out += self._liveness(now)
-        return out
+        return out + self.preflight.tick(now, self.phase in RUNNING)
 
     def _liveness(self, now: float) -> list[Action]:
         out: list[Action] = []
@@ -319,3 +324,8 @@ class Supervisor:
         elif self.phase is not Phase.DONE:
             times.append(self.startup.deadline(self.phase is Phase.WAIT_VEHICLE, self.phase is Phase.ARMING))
         return min(times)
+
+    # ---- preflight -----------------------------------------------------------------------------------------
+    def preflight_problems(self, now: float) -> tuple[str, ...]:
+        """One line per failing preflight check (service/preflight.py); none: clear to engage."""
+        return self.preflight.problems(now)
