@@ -28,7 +28,7 @@ from auv_npc.protocol.vehicle_commands import message_interval
 from auv_npc.service.phases import Action, Emit, RequestParams, SendCommand
 
 FRAME_PARAM = "FRAME_CONFIG"
-NO_POSITION_S = 5.0  # the operator hears of a vehicle without LOCAL_POSITION_NED this long after asking
+NO_POSITION_S = 4.5  # a vehicle without LOCAL_POSITION_NED is named this long after asking (within 5 s)
 NO_POSITION_REPEAT_S = 10.0
 SETTLE_S = 1.5  # the first `preflight` event once the streams have had this long to flow
 STALE_S = 3.0  # wall time: generous, a lockstep SITL not yet answered steps once a second

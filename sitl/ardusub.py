@@ -28,8 +28,10 @@ DEFAULT_PARAMS: dict[str, float] = {
     "SIM_DUP": 0.0,
     "SIM_REORDER": 0.0,
     "SIM_UP_LOSS": 0.0,
+    # ArduSub's default frame, 1 (Vectored: a BlueROV2); the SITL sets its profile's frame over it
+    "FRAME_CONFIG": 1.0,
 }
-INTEGER_PARAMS = {"SYSID_THISMAV", "SYSID_MYGCS", "FS_PILOT_INPUT"}
+INTEGER_PARAMS = {"SYSID_THISMAV", "SYSID_MYGCS", "FS_PILOT_INPUT", "FRAME_CONFIG"}
 
 
 @dataclass

@@ -10,6 +10,15 @@ import math
 
 from auv_npc.protocol.frames import body_to_earth
 from auv_npc.protocol.ids import (
+    EKF_ATTITUDE,
+    EKF_CONST_POS_MODE,
+    EKF_POS_HORIZ_ABS,
+    EKF_POS_HORIZ_REL,
+    EKF_POS_VERT_ABS,
+    EKF_PRED_POS_HORIZ_ABS,
+    EKF_PRED_POS_HORIZ_REL,
+    EKF_VELOCITY_HORIZ,
+    EKF_VELOCITY_VERT,
     MAV_AUTOPILOT_ARDUPILOTMEGA,
     MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
     MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
@@ -19,16 +28,43 @@ from auv_npc.protocol.ids import (
     MAV_STATE_STANDBY,
     MAV_TYPE_SUBMARINE,
 )
-from auv_npc.protocol.messages import GlobalPositionInt, Heartbeat, Message, SysStatus, VfrHud
+from auv_npc.protocol.messages import (
+    EkfStatusReport,
+    GlobalPositionInt,
+    Heartbeat,
+    Message,
+    SysStatus,
+    VfrHud,
+)
 from auv_npc.protocol.state import state_messages
 from auv_npc.sitl.ardusub import SubState
 from auv_npc.sitl.dynamics import Environment, PlantState, ground_velocity
 from auv_npc.sitl.heave import HeaveState
 from auv_npc.sitl.settings import SitlConfig
-from auv_npc.sitl.streams import ATTITUDE, GLOBAL_POSITION_INT, LOCAL_POSITION_NED, SYS_STATUS, VFR_HUD
+from auv_npc.sitl.streams import (
+    ATTITUDE,
+    EKF_STATUS_REPORT,
+    GLOBAL_POSITION_INT,
+    LOCAL_POSITION_NED,
+    SYS_STATUS,
+    VFR_HUD,
+)
 
 # MAV_SYS_STATUS_SENSOR_3D_GYRO | MAV_SYS_STATUS_SENSOR_RC_RECEIVER
 SENSORS = 1 | (1 << 16)
+# A healthy EKF with a position (a DVL and a USBL feeding it, the origin set); without one, as ArduPilot's
+# EKF3 reports itself with no horizontal aiding: attitude, vertical (the depth sensor), constant position.
+EKF_WITH_POSITION = (
+    EKF_ATTITUDE
+    | EKF_VELOCITY_HORIZ
+    | EKF_VELOCITY_VERT
+    | EKF_POS_HORIZ_REL
+    | EKF_POS_HORIZ_ABS
+    | EKF_POS_VERT_ABS
+    | EKF_PRED_POS_HORIZ_REL
+    | EKF_PRED_POS_HORIZ_ABS
+)
+EKF_WITHOUT_POSITION = EKF_ATTITUDE | EKF_VELOCITY_VERT | EKF_POS_VERT_ABS | EKF_CONST_POS_MODE
 
 
 def heartbeat(sub: SubState) -> Heartbeat:
@@ -96,7 +132,10 @@ def stream_message(
     if msg_id == ATTITUDE:
         return state_report(t, pose, depth, velocity, heave_rate)[:1]
     if msg_id == LOCAL_POSITION_NED:
-        return state_report(t, pose, depth, velocity, heave_rate)[1:]
+        # without a position ArduPilot sends no LOCAL_POSITION_NED at all, whatever its stream's rate
+        return [] if not config.has_position else state_report(t, pose, depth, velocity, heave_rate)[1:]
+    if msg_id == EKF_STATUS_REPORT:
+        return [EkfStatusReport(EKF_WITH_POSITION if config.has_position else EKF_WITHOUT_POSITION)]
     if msg_id == GLOBAL_POSITION_INT:
         return [global_position(t, pose, depth, vn, ve, config.home)]
     if msg_id == VFR_HUD:

@@ -67,6 +67,9 @@ class SitlServer:
     def __init__(self, config: SitlConfig) -> None:
         self.config = config
         self.sub = SubState()
+        frame = config.plant.vehicle().frame_config
+        if frame is not None:  # the profile's frame; --param FRAME_CONFIG=N plays another
+            self.sub.set_param("FRAME_CONFIG", frame)
         for name, value in config.params.items():
             if not self.sub.set_param(name, value):
                 known = ", ".join(sorted(self.sub.params))
@@ -142,7 +145,7 @@ class SitlServer:
             truth = [m for msg_id in due for m in self._message(msg_id)]
             messages = self.faults.apply(self.t, self.noise.report(self._noise_rng, truth))
             payloads = [self.codec.encode(m) for m in messages]
-            is_state = set(due) >= STATE_BUNDLE
+            is_state = set(due) >= STATE_BUNDLE and self.config.has_position
             self.downlink.push(self.t, payloads, is_state=is_state)
             if is_state:  # the truth behind each report: what a noisy run is scored on
                 self.truth.append((self.t, self.state[0], self.state[1], self.state[2], self.heave[0]))

@@ -157,6 +157,12 @@ class SitlConfig:
         check=non_negative,
         metavar=("START", "DURATION"),
     )
+    has_position: bool = setting(
+        True,
+        "play a vehicle without a position estimate (no DVL or USBL): no LOCAL_POSITION_NED, and EKF flags "
+        "without a horizontal position",
+        option="--no-position",
+    )
     link: LinkConfig = setting(LinkConfig(), "the emulated link")
     plant: PlantSettings = setting(PlantSettings(), "the simulated plant")
 

@@ -115,6 +115,11 @@ def _edited(tmp_path: Path, old: str, new: str) -> Path:
         ("x_u = -50.0", "", r"\[damping\] missing key x_u \(kg/s\)"),
         ('name = "infante"', 'name = "infante"\ncolour = "yellow"', r"unknown key\(s\) colour"),
         ('name = "infante"', "name = 3", r"name must be a non-empty string"),
+        (
+            'name = "infante"',
+            'name = "infante"\nframe = "vectored-8"',
+            r"frame 'vectored-8' is not an ArduSub frame; known: bluerov1, vectored, vectored_6dof",
+        ),
         ("[heave]\nbuoyancy_offset = 0.0", "", r"missing table \[heave\]"),
         ("mass = 2234.5", "mass = ", r"not valid TOML"),
     ],
