@@ -281,8 +281,10 @@ class Preflight:
             self._next_no_position = now + NO_POSITION_S
         out = self._asks_due(now, frame_only=False)
         checks = self.checks(now)
+        # flowing: a full window of positions (a lockstep run gets it in milliseconds), or a while of anything
+        full = len(self._positions) == self._positions.maxlen
         flowing = self.obs.attitude_at is not None or self._positions
-        if now - self._requested_at >= (SETTLE_S if flowing else NO_POSITION_S):
+        if full or now - self._requested_at >= (SETTLE_S if flowing else NO_POSITION_S):
             key = tuple((c.name, c.status) for c in checks)
             if key != self._reported:
                 self._reported = key
@@ -301,7 +303,8 @@ class Preflight:
             return []
         self._next_no_position = now + NO_POSITION_REPEAT_S
         seen = "ATTITUDE arrives" if self.obs.attitude_at is not None else "nor ATTITUDE"
-        since = f"{NO_POSITION_S:g} s" if not self._positions else f"{now - self._positions[-1][0]:.0f} s"
+        last = self._positions[-1][0] if self._positions else self._requested_at
+        since = f"{now - (last if last is not None else now):.1f} s"
         text = f"no LOCAL_POSITION_NED from the vehicle in {since} ({seen}): it has no position estimate"
         text += f" — {HINT}"
         return [Emit("warn", "no_position", text, None, {"attitude": self.obs.attitude_at is not None})]
