@@ -250,10 +250,13 @@ class ServiceLoop:
                     break
                 self.execute(self.sup.tick(now), now)
                 planned = self.mission.tick(now)
+                self.execute(list(self.mission.take_events()), now)  # the vehicle's mission changing
                 if planned is not None:
                     if planned.note:
                         self.events.emit("warn", "mission_origin", planned.note)
                     self.sup.preflight.mission_extent(planned.extent_m)
+                    if planned.rejoin:
+                        self.execute(self.sup.restart_mission(now, "the vehicle's new mission"), now)
                     self.execute(self.sup.on_mission(now, planned.problem), now)
                 self._commands_due(now)
                 deadline = wake = min(self.sup.next_deadline(), self.sender.next_deadline())

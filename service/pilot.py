@@ -88,6 +88,13 @@ class Pilot:
         self._origin, self._items = origin, items
         self.mission.reference(self.profile, None, origin, items)
 
+    def replan(self, origin: GeoOrigin | None, items: tuple[MissionItem, ...]) -> None:
+        """A new mission of the vehicle's: checked first (ValueError leaves the old one flying), then laid
+        out from where the vehicle is at the next engagement, with a fresh controller."""
+        self.mission.reference(self.profile, None, origin, items)
+        self._origin, self._items = origin, items
+        self.reference = self.controller = None
+
     def _build(self, start: tuple[float, float] | None) -> None:
         self.reference = self.mission.reference(self.profile, start, self._origin, self._items)
         self.controller = self._controller(self.reference)

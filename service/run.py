@@ -87,7 +87,7 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
     if not spec.needs_origin:  # planned now; the others once the vehicle's origin (and mission) came
         supervisor.preflight.mission_extent(mission_extent(pilot))
     intake = StateIntake(limits)
-    return ServiceLoop(
+    loop = ServiceLoop(
         link,
         supervisor,
         pilot,
@@ -98,6 +98,8 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
         warm_up=config.warm_up,
         warm_spin=config.warm_spin,
     )
+    loop.mission.on_change = config.on_mission_change
+    return loop
 
 
 def serve(config: ServiceConfig, events: EventLog) -> int:
@@ -218,6 +220,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:
         "profile": pilot.profile.name,
         "delay_s": cc.delay,
         "after_takeover": config.after_takeover,
+        "on_mission_change": config.on_mission_change,
         "mission_items": len(pilot.mission_items),
         "mission_start_vehicle_s": loop.sup.mission_start_vehicle_time,
         "duration_s": trace.end,

@@ -64,6 +64,13 @@ class ServiceConfig:
         "when the pilot hands back: resume the mission where it has got to, or restart it",
         choices=("resume", "restart"),
     )
+    on_mission_change: str = setting(
+        "hold",
+        "the vehicle's mission changed while flying --mission vehicle (a ground station uploaded one): "
+        "hold the mission downloaded at start, or follow the new one (downloaded, flown from a fresh rejoin "
+        "at its first item)",
+        choices=("hold", "follow"),
+    )
     arm: bool = setting(
         False,
         "set MANUAL mode and arm the vehicle (never done unless asked; --no-arm undoes a file's arm = true)",

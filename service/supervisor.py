@@ -329,3 +329,9 @@ class Supervisor:
     def preflight_problems(self, now: float) -> tuple[str, ...]:
         """One line per failing preflight check (service/preflight.py); none: clear to engage."""
         return self.preflight.problems(now)
+
+    def restart_mission(self, now: float, reason: str) -> list[Action]:
+        """A new mission (the vehicle's, followed): mission time from 0 at the next engagement, which lays it
+        out from where the vehicle is; flying, a disengagement first (its neutral burst)."""
+        self._mission_start, self.mission_end = None, None
+        return self._disengage(now, reason) if self.phase in FLYING else []
