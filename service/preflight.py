@@ -35,6 +35,7 @@ STALE_S = 3.0  # wall time: generous, a lockstep SITL not yet answered steps onc
 RATE_SLACK = 1.5  # the position stream may come this much slower than asked (vehicle time) and pass
 EKF_INTERVAL_S = 1.0  # ArduSub's EXTRA3 group, which carries EKF_STATUS_REPORT, defaults to a few Hz
 ASK_EVERY_S = 2.0
+LOOK_EVERY_S = 0.1
 MAX_ASKS = 5
 FRAME_NAMES = {v: k for k, v in FRAME_CONFIGS.items()}
 HINT = "a BlueROV2 needs a DVL and/or USBL feeding ArduSub and its EKF origin set (docs/preflight.md)"
@@ -233,6 +234,8 @@ class Preflight:
         self._next_no_position: float | None = None
         self._asks = {"frame": 0, "ekf": 0, "origin": 0}
         self._next_ask = 0.0
+        self._attitude_at: float | None = None  # plain attributes on the hot path (a flood of ATTITUDE)
+        self._next_look = 0.0
 
     # ---- observations --------------------------------------------------------------------------------------
     def _set(self, **changes: object) -> None:
@@ -260,12 +263,11 @@ class Preflight:
         self._positions.append((now, vehicle_time))
 
     def attitude(self, now: float) -> None:
-        self._set(attitude_at=now)
+        self._attitude_at = now
 
     # ---- results -------------------------------------------------------------------------------------------
     def checks(self, now: float) -> tuple[Check, ...]:
-        if tuple(self._positions) != self.obs.positions:
-            self._set(positions=tuple(self._positions))
+        self._set(positions=tuple(self._positions), attitude_at=self._attitude_at)
         return evaluate(self.expect, self.obs, now)
 
     def problems(self, now: float) -> tuple[str, ...]:
@@ -280,10 +282,13 @@ class Preflight:
             self._requested_at, self._next_ask = now, now
             self._next_no_position = now + NO_POSITION_S
         out = self._asks_due(now, frame_only=False)
+        if now < self._next_look:  # the loop ticks on every datagram: look ten times a second
+            return out
+        self._next_look = now + LOOK_EVERY_S
         checks = self.checks(now)
         # flowing: a full window of positions (a lockstep run gets it in milliseconds), or a while of anything
         full = len(self._positions) == self._positions.maxlen
-        flowing = self.obs.attitude_at is not None or self._positions
+        flowing = self._attitude_at is not None or self._positions
         if full or now - self._requested_at >= (SETTLE_S if flowing else NO_POSITION_S):
             key = tuple((c.name, c.status) for c in checks)
             if key != self._reported:
