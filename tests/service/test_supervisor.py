@@ -256,3 +256,17 @@ def test_the_mission_ends_at_its_end() -> None:
     s.on_state(1.5, _state(10.5))
     answer, actions = s.on_state(2.0, _state(11.0))
     assert answer is Answer.FLY and s.exit_code == 0 and "mission_complete" in _names(actions)
+
+
+def test_restarting_the_mission_disengages_and_engages_again_at_mission_time_0() -> None:
+    """on_mission_change = follow: the vehicle's new mission, laid out afresh from the next state."""
+    s = _sup()
+    _engaged(s)
+    for i in range(1, 40):
+        s.on_state(1.0 + 0.05 * i, _state(10.0 + 0.05 * i))
+    assert s.mission_time is not None and s.mission_time > 1.0
+    out = s.restart_mission(3.0, "the vehicle's new mission")
+    assert s.phase is Phase.STANDBY and "guidance_disengaged" in _names(out)
+    answer, actions = s.on_state(3.05, _state(12.05))
+    assert answer is Answer.FLY and any(isinstance(a, Engage) for a in actions)
+    assert s.mission_time == 0.0 and s.engagements == 2
