@@ -17,6 +17,8 @@ from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
     CommandLong,
+    EkfStatusReport,
+    GpsGlobalOrigin,
     Heartbeat,
     LocalPositionNed,
     ManualControl,
@@ -168,6 +170,14 @@ class ServiceLoop:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
+        elif isinstance(msg, EkfStatusReport):
+            self.sup.preflight.ekf(msg.flags)
+        elif isinstance(msg, GpsGlobalOrigin):
+            self.sup.preflight.origin(msg.latitude / 1e7, msg.longitude / 1e7)
+        if isinstance(msg, LocalPositionNed):  # after any answer: the preflight times the streams
+            self.sup.preflight.position(now, msg.time_boot_ms / 1000.0)
+        elif isinstance(msg, Attitude):
+            self.sup.preflight.attitude(now)
 
     def _from_other(self, other: FromOther, now: float) -> None:
         """Another sender on the link: an operator's command, or another controller."""
@@ -271,9 +281,13 @@ class ServiceLoop:
                     break
                 self.execute(self.sup.tick(now), now)
                 planned = self.mission.tick(now)
+                self.execute(list(self.mission.take_events()), now)  # the vehicle's mission changing
                 if planned is not None:
                     if planned.note:
                         self.events.emit("warn", "mission_origin", planned.note)
+                    self.sup.preflight.mission_extent(planned.extent_m)
+                    if planned.rejoin:
+                        self.execute(self.sup.restart_mission(now, "the vehicle's new mission"), now)
                     self.execute(self.sup.on_mission(now, planned.problem), now)
                 self._commands_due(now)
                 deadline = wake = min(self.sup.next_deadline(), self.sender.next_deadline())

@@ -89,6 +89,13 @@ class Pilot:
         self._origin, self._items = origin, items
         self.mission.reference(self.profile, None, origin, items)
 
+    def replan(self, origin: GeoOrigin | None, items: tuple[MissionItem, ...]) -> None:
+        """A new mission of the vehicle's: checked first (ValueError leaves the old one flying), then laid
+        out from where the vehicle is at the next engagement, with a fresh controller."""
+        self.mission.reference(self.profile, None, origin, items)
+        self._origin, self._items = origin, items
+        self.reference = self.controller = None
+
     def _build(self, start: tuple[float, float] | None) -> None:
         self.reference = self.mission.reference(self.profile, start, self._origin, self._items)
         self.controller = self._controller(self.reference)
@@ -118,6 +125,11 @@ class Pilot:
         if self._hold_depth is None:
             self._hold_depth = depth
         self.restart()
+
+    @property
+    def prepared_origin(self) -> GeoOrigin | None:
+        """The vehicle's origin the mission was planned about (None: none, or not one that needs it)."""
+        return self._origin
 
     @property
     def mission_items(self) -> tuple[MissionItem, ...]:
