@@ -28,9 +28,12 @@ PERIOD = 0.05
 US, VEHICLE, GCS = (255, 191), (1, 1), (255, 190)
 
 
-def _sup(on_arm: bool = False, profile: str | None = None) -> Supervisor:
+def _sup(on_arm: bool = False, profile: str | None = None, preflight: bool = True) -> Supervisor:
     cfg = SupervisorConfig(255, False, PERIOD, 0.5, 30.0, None, engage_on_arm=on_arm)
-    return Supervisor(cfg, 0.0, ResponseCheck(load_profile(profile)) if profile else None)
+    s = Supervisor(cfg, 0.0, ResponseCheck(load_profile(profile)) if profile else None)
+    if preflight:  # clear (tests/service/test_preflight.py): these tests are about what comes after it
+        s.preflight.problems = lambda now: ()  # type: ignore[method-assign]
+    return s
 
 
 def _names(actions: list) -> list[str]:
@@ -239,3 +242,12 @@ def test_only_commands_addressed_to_the_service_are_the_operators() -> None:
     for target in ((255, 191), (1, 191), (0, 0), (255, 0)):
         msg = CommandLong(*target, MAV_CMD_MISSION_START)
         assert operator_command(msg, GCS, US, 1) is not None
+
+
+def test_a_start_is_refused_while_a_preflight_check_fails_and_says_which() -> None:
+    s = _sup(preflight=False)  # the real preflight: no EKF report, no position stream yet
+    _standby(s)
+    actions = s.on_operator(0.3, _command(Intent.START))
+    assert _ack(actions).result == MAV_RESULT_TEMPORARILY_REJECTED and s.phase is Phase.STANDBY
+    said = " ".join(a.message for a in actions if isinstance(a, Emit))
+    assert "preflight:" in said and "EKF" in said

@@ -35,7 +35,13 @@ def _sup(arm: bool = False, duration: float | None = None, resume: bool = True) 
     """--engage on-arm: these tests are about what follows engagement (tests/service/test_engagement.py is
     about the operator's start)."""
     cfg = SupervisorConfig(255, arm, PERIOD, 0.5, 30.0, duration, resume=resume, engage_on_arm=True)
-    return Supervisor(cfg, 0.0)
+    return _preflight_passes(Supervisor(cfg, 0.0))
+
+
+def _preflight_passes(s: Supervisor) -> Supervisor:
+    """The preflight (tests/service/test_preflight.py) clear, so these tests see the rules after it."""
+    s.preflight.problems = lambda now: ()  # type: ignore[method-assign]
+    return s
 
 
 def _names(actions: list) -> list[str]:
@@ -225,7 +231,7 @@ def test_every_transition_in_the_table_is_exercised() -> None:
 
 def test_a_mission_from_the_vehicle_is_fetched_before_arming_and_a_failure_is_exit_1() -> None:
     cfg = SupervisorConfig(255, True, PERIOD, 0.5, 30.0, None, fetch_mission=True, engage_on_arm=True)
-    s = Supervisor(cfg, 0.0)
+    s = _preflight_passes(Supervisor(cfg, 0.0))
     s.on_heartbeat(0.0, False, MODE_MANUAL, 12)
     actions = s.on_param(0.1, "SYSID_MYGCS", 255.0)
     assert s.phase is Phase.MISSION and any(isinstance(a, FetchMission) for a in actions)
@@ -268,7 +274,7 @@ def test_restarting_the_mission_disengages_and_engages_again_at_mission_time_0()
         s.on_state(1.0 + 0.05 * i, _state(10.0 + 0.05 * i))
     assert s.mission_time is not None and s.mission_time > 1.0
     out = s.restart_mission(3.0, "the vehicle's new mission")
-    assert s.phase is Phase.STANDBY and "guidance_disengaged" in _names(out)
+    assert s.phase is Phase.READY and "guidance_disengaged" in _names(out)
     answer, actions = s.on_state(3.05, _state(12.05))
     assert answer is Answer.FLY and any(isinstance(a, Engage) for a in actions)
     assert s.mission_time == 0.0 and s.engagements == 2
