@@ -75,9 +75,13 @@ class VehicleLink:
         events = [Emit("info", n.name, n.message) for n in self.transport.take_notices()]
         for frame in self.transport.receive(now):
             source = (frame.src_system, frame.src_component)
-            if source != self.vehicle and frame.message is not None and frame.msg_name in HEARD_FROM_OTHERS:
-                messages.append(FromOther(source, frame.message))
-            elif source != self.vehicle:
+            if source == self.vehicle:
+                if frame.message is not None:
+                    messages.append(frame.message)
+            elif frame.message is not None and frame.msg_name in HEARD_FROM_OTHERS:
+                messages.append(FromOther(source, frame.message))  # never taken as the autopilot's
+                self.foreign[source] += 1
+            else:
                 if not self.foreign[source]:
                     events.append(
                         Emit(
@@ -88,9 +92,6 @@ class VehicleLink:
                         )
                     )
                 self.foreign[source] += 1
-                continue
-            if frame.message is not None:
-                messages.append(frame.message)
         events += [Emit("info", n.name, n.message) for n in self.transport.take_notices()]
         return messages, events
 
