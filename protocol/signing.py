@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import hmac
+import os
+import stat
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
@@ -53,9 +55,23 @@ def key_from_text(text: str, link_id: int = 0) -> SigningKey:
     return SigningKey(hashlib.sha256(raw).digest(), link_id)
 
 
+def key_file_problem(path: Path, mode: int) -> str | None:
+    """Why a key file with this st_mode must not be used, as ssh refuses a private key others can read."""
+    if mode & (stat.S_IRWXG | stat.S_IRWXO):
+        return (
+            f"the signing key file {path} has mode {stat.S_IMODE(mode):03o}: group or others can read or "
+            f"change it; the key is refused (chmod 600 {path})"
+        )
+    return None
+
+
 def load_key(path: Path, link_id: int = 0) -> SigningKey:
     try:
-        text = path.read_text()
+        with path.open() as f:  # the mode is of the file read, not of a name swapped in between
+            problem = key_file_problem(path, os.fstat(f.fileno()).st_mode)
+            if problem is not None:
+                raise ValueError(problem)
+            text = f.read()
     except OSError as exc:
         raise ValueError(f"cannot read the signing key file {path}: {exc.strerror or exc}") from None
     return key_from_text(text, link_id)

@@ -59,6 +59,7 @@ class Transport:
     _writer: Callable[[bytes], object] | None = None
     # the pinned UDP peer's last datagrams as they came (the service's rehearsal decodes them again)
     recent: deque[bytes] = field(default_factory=lambda: deque(maxlen=RECENT_DATAGRAMS))
+    refused_from: tuple[str, int] | None = None  # the last address whose frames signing refused
 
     def open(self) -> Transport:
         e = self.endpoint
@@ -129,13 +130,13 @@ class Transport:
             self._peer_heard = now
             if len(data) <= RECENT_MAX_BYTES:
                 self.recent.append(data)
-            return self.codec.decode_datagram(data)
+            return self._decode(data, addr)
         if self._peer is not None and (
             self.endpoint.kind == "udpout" or now - self._peer_heard < REPIN_AFTER_S
         ):
             self.counters.foreign_datagrams += 1
             return []
-        frames = self.codec.decode_datagram(data)
+        frames = self._decode(data, addr)
         if not any(self._is_peer(f) for f in frames):
             self.counters.foreign_datagrams += 1
             return []
@@ -148,6 +149,14 @@ class Transport:
         else:
             self.notices.append(Notice("peer_found", f"MAVLink peer at {addr[0]}:{addr[1]}"))
         self._peer, self._peer_heard = addr, now
+        return frames
+
+    def _decode(self, data: bytes, addr: tuple[str, int]) -> list[Frame]:
+        c = self.codec.counters
+        refused = c.bad_signature + c.unsigned_rejected
+        frames = self.codec.decode_datagram(data)
+        if c.bad_signature + c.unsigned_rejected != refused:
+            self.refused_from = addr  # signing refused frames of this datagram: the owner names the sender
         return frames
 
     def _is_peer(self, frame: Frame) -> bool:

@@ -238,7 +238,7 @@ class ServiceLoop:
                 if self._stop_reason is not None:
                     self.execute(self.sup.on_stop(now, self._stop_reason), now)
                     break
-                self.execute(self.sup.tick(now), now)
+                self.execute(self.sup.tick(now, self.link.refused()), now)
                 planned = self.mission.tick(now)
                 if planned is not None:
                     if planned.note:

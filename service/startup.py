@@ -12,6 +12,7 @@ from auv_npc.protocol.ids import MODE_MANUAL
 from auv_npc.protocol.vehicle_commands import arm as arm_command
 from auv_npc.protocol.vehicle_commands import result_name, set_mode
 from auv_npc.service.phases import Action, Emit, FetchMission, RequestParams, SendCommand
+from auv_npc.service.signing_watch import NOTHING_REFUSED, Refused
 
 SYSID_PARAMS = ("SYSID_MYGCS", "MAV_GCS_SYSID")  # MAV_GCS_SYSID: newer firmware's name
 RETRY_S = 1.0
@@ -44,13 +45,16 @@ class Startup:
         self.tries, self.next_try = 0, now
         return StartupStep(event="heartbeat")
 
-    def no_vehicle(self, now: float) -> StartupStep:
+    def no_vehicle(self, now: float, refused: Refused = NOTHING_REFUSED) -> StartupStep:
+        """Give up once the timeout has passed; `refused`: the frames signing turned away meanwhile."""
         if now - self.started <= self.heartbeat_timeout:
             return StartupStep()
+        why = refused.explain()
         return StartupStep(
             event="no_vehicle",
             exit_code=EXIT_ERROR,
-            message=f"no autopilot HEARTBEAT within {self.heartbeat_timeout:g} s",
+            message=f"no autopilot HEARTBEAT within {self.heartbeat_timeout:g} s"
+            + (f"; {why}" if why else ""),
         )
 
     def ask_sysid(self, now: float) -> StartupStep:

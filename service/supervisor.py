@@ -30,6 +30,7 @@ from auv_npc.service.phases import (
     SendTimesync,
 )
 from auv_npc.service.rate import RateMonitor
+from auv_npc.service.signing_watch import NOTHING_REFUSED, Refused
 from auv_npc.service.startup import RETRY_S, Startup, StartupStep
 
 EXIT_OK = 0
@@ -255,7 +256,7 @@ class Supervisor:
         return self._finish("stop", now, EXIT_OK, reason, "stop_requested")
 
     # ---- time ----------------------------------------------------------------------------------------------
-    def tick(self, now: float) -> list[Action]:
+    def tick(self, now: float, refused: Refused = NOTHING_REFUSED) -> list[Action]:
         out: list[Action] = []
         if now >= self._next_heartbeat:
             out.append(SendHeartbeat())
@@ -264,7 +265,7 @@ class Supervisor:
             out.append(SendTimesync())
             self._next_timesync = now + 1.0
         if self.phase is Phase.WAIT_VEHICLE:
-            out += self._startup(self.startup.no_vehicle(now), now)
+            out += self._startup(self.startup.no_vehicle(now, refused), now)
         elif self.phase is Phase.CHECK_SYSID:
             out += self._startup(self.startup.ask_sysid(now), now)
         elif self.phase is Phase.ARMING:

@@ -17,6 +17,7 @@ from auv_npc.protocol.signing import load_key
 from auv_npc.protocol.transport import Transport
 from auv_npc.service.phases import Emit
 from auv_npc.service.settings import ServiceConfig
+from auv_npc.service.signing_watch import Refused, SigningWatch, refusals
 
 
 class VehicleLink:
@@ -32,6 +33,7 @@ class VehicleLink:
         self.transport = Transport(parse_connection(config.mavlink), self.codec, peer_ids=self.vehicle)
         self.foreign: Counter[tuple[int, int]] = Counter()
         self.sent = 0
+        self.signing = SigningWatch()
 
     def new_codec(self) -> Codec:
         """A codec as the link's (our ids, its signing key), fresh: sequence, counters, replay window."""
@@ -72,11 +74,16 @@ class VehicleLink:
             if frame.message is not None:
                 messages.append(frame.message)
         events += [Emit("info", n.name, n.message) for n in self.transport.take_notices()]
+        events += self.signing.observe(now, self.codec.counters, self.transport.refused_from)
         return messages, events
 
     def send(self, message: Message) -> bool:
         self.sent += 1
         return self.transport.send(message)
+
+    def refused(self) -> Refused:
+        """The frames signing has refused so far: what the no-vehicle message explains."""
+        return refusals(self.codec.counters)
 
     def counters(self) -> dict[str, int]:
         c, t = self.codec.counters, self.transport.counters

@@ -60,6 +60,7 @@ def test_garbage_is_decoded_as_garbage_and_a_failure_starts_afresh() -> None:
 def test_on_a_signed_link_it_checks_signatures_and_leaves_the_links_codec_alone(tmp_path: Path) -> None:
     key_file = tmp_path / "key"
     key_file.write_text("a passphrase")
+    key_file.chmod(0o600)
     link = VehicleLink(ServiceConfig(mavlink="udpin:127.0.0.1:0", signing_key_file=key_file))
     vehicle = Codec(1, 1, key_from_text("a passphrase"), clock=time.time)
     signed = (vehicle.encode(Attitude(1000, 0.0, 0.0, 0.5, 0.0, 0.0, 0.01)),)

@@ -1,0 +1,126 @@
+"""The link tells the truth (issue 23): signing refusals named, ACKs addressed as the spec says, no stale
+answers.
+
+Each test runs real processes over real loopback UDP: the SITL, the service, and where a vehicle must
+misbehave in a way the SITL does not, the relay of tests/faults/relay.py between them.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from auv_npc.harness.launch import Proc, free_udp_port, read_json, run_cli, start
+
+pytestmark = pytest.mark.integration
+
+NAMED_WITHIN_S = 5.0  # issue 23: a wrong key is named within 5 s of its first frame
+
+
+def _key(tmp: Path, name: str, text: str, mode: int = 0o600) -> str:
+    key = tmp / name
+    key.write_text(text + "\n")
+    key.chmod(mode)
+    return str(key)
+
+
+def _serve(tmp: Path, port: int, *args: str) -> Proc:
+    argv = ["serve", "--mavlink", f"udpin:127.0.0.1:{port}", "--arm", "--no-telemetry", *args]
+    return start(argv, tmp / "serve.log")
+
+
+def _sitl(tmp: Path, port: int, *args: str) -> Proc:
+    return start(
+        ["sitl", "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(tmp), *args], tmp / "sitl.log"
+    )
+
+
+def _seconds_until(proc: Proc, needle: str, timeout: float) -> float:
+    t0 = time.monotonic()
+    proc.wait_for(needle, timeout)
+    return time.monotonic() - t0
+
+
+def _lines(proc: Proc, name: str) -> list[str]:
+    return [line for line in proc.text().splitlines() if f" {name}:" in line]
+
+
+def test_a_vehicle_signing_with_another_key_is_named_within_5_s_and_in_the_exit_message(
+    tmp_path: Path,
+) -> None:
+    port = free_udp_port()
+    service = _serve(
+        tmp_path, port, "--heartbeat-timeout", "14", "--signing-key-file", _key(tmp_path, "a", "ours")
+    )
+    sitl = _sitl(tmp_path, port, "--signing-key-file", _key(tmp_path, "b", "the vehicle's"))
+    try:
+        sitl.wait_for("SITL realtime", 60)  # its socket is open: the HEARTBEATs start now
+        # the notice comes with the first refused frame; 5 s is the issue's bound, not the expected latency
+        assert _seconds_until(service, "signature_mismatch", NAMED_WITHIN_S) < NAMED_WITHIN_S
+        assert service.wait(40) == 1
+    finally:
+        sitl.stop()
+        service.stop()
+    notices = _lines(service, "signature_mismatch")
+    assert 1 <= len(notices) <= 2, notices  # at the first frame, then once more 10 s on: not one per frame
+    assert (
+        "frames from 127.0.0.1:" in notices[0] and "check the signing key (--signing-key-file)" in notices[0]
+    )
+    (last,) = _lines(service, "no_vehicle")
+    assert (
+        "no autopilot HEARTBEAT within 14 s; " in last
+        and "frames had a bad signature: the keys differ" in last
+    )
+    assert "ours" not in service.text()  # the secret never reaches a log
+
+
+def test_an_unsigned_vehicle_on_a_signed_link_is_named(tmp_path: Path) -> None:
+    port = free_udp_port()
+    service = _serve(
+        tmp_path, port, "--heartbeat-timeout", "6", "--signing-key-file", _key(tmp_path, "a", "ours")
+    )
+    sitl = _sitl(tmp_path, port)
+    try:
+        sitl.wait_for("SITL realtime", 60)
+        assert _seconds_until(service, "unsigned_rejected", NAMED_WITHIN_S) < NAMED_WITHIN_S
+        assert service.wait(30) == 1
+    finally:
+        sitl.stop()
+        service.stop()
+    assert "is the vehicle signing?" in _lines(service, "unsigned_rejected")[0]
+    (last,) = _lines(service, "no_vehicle")
+    assert "unsigned frames rejected: is the vehicle signing?" in last
+    assert read_json(tmp_path / "sitl.json")["armed"] is False
+
+
+def test_a_key_file_others_can_read_is_refused_by_service_and_sitl_before_the_link(tmp_path: Path) -> None:
+    key = _key(tmp_path, "open.key", "a passphrase", mode=0o644)
+    port = free_udp_port()
+    sitl = _sitl(tmp_path, port)
+    sitl.wait_for("SITL realtime", 60)
+    try:
+        served = run_cli(
+            [
+                "serve",
+                "--mavlink",
+                f"udpin:127.0.0.1:{port}",
+                "--arm",
+                "--no-telemetry",
+                "--signing-key-file",
+                key,
+            ],
+            timeout=60,
+        )
+    finally:
+        sitl.stop()
+    simulated = run_cli(
+        ["sitl", "--mavlink", f"udpout:127.0.0.1:{free_udp_port()}", "--signing-key-file", key]
+    )
+    for done in (served, simulated):
+        lines = done.stderr.strip().splitlines()
+        assert done.returncode == 2 and len(lines) == 1, done.stderr
+        assert f"the signing key file {key} has mode 644" in lines[0] and f"(chmod 600 {key})" in lines[0]
+    report = read_json(tmp_path / "sitl.json")
+    assert report["armed"] is False and not report["received"]  # not one frame of the service's reached it
