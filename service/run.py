@@ -35,6 +35,7 @@ from auv_npc.service.report.metrics import Trace
 from auv_npc.service.report.mission_metrics import mission_errors, scoring_window, summarise_mission
 from auv_npc.service.settings import ServiceConfig, settings_of
 from auv_npc.service.supervisor import Supervisor, SupervisorConfig
+from auv_npc.service.vehicle_commands import CommandResult
 from auv_npc.service.vehicle_link import VehicleLink
 
 NEUTRAL_ON_EXIT = 5
@@ -161,13 +162,14 @@ def _telemetry(config: ServiceConfig, loop: ServiceLoop, events: EventLog) -> ob
 
 
 def shutdown(loop: ServiceLoop) -> None:
-    """Neutral a few times if we were flying; disarm a vehicle we armed, and wait for its answer."""
+    """Neutral a few times if we were flying; disarm a vehicle we armed that is still armed (or may be: a
+    start-up that failed after the arm), and wait for its answer."""
     sup, link = loop.sup, loop.link
     if sup.flying_when_stopped or (sup.exit_code is None and sup.mission_time is not None):
         for _ in range(NEUTRAL_ON_EXIT):
             link.send(neutral(link.vehicle[0]))
             time.sleep(0.01)
-    if sup.we_armed:
+    if sup.disarm_due:
         _disarm(loop)
     c = loop.stats
     loop.events.emit(
@@ -183,17 +185,22 @@ def _disarm(loop: ServiceLoop) -> None:
     now = loop.clock()
     loop.link.send(loop.sender.submit(now, "disarm", *arm(False)))
     deadline = now + DISARM_WAIT_S
-    while loop.sender.pending and loop.clock() < deadline:
+    done: CommandResult | None = None  # the disarm's answer, or its last retry gone unanswered
+    while done is None and loop.clock() < deadline:
         select.select([loop.link], [], [], 0.05)
         now = loop.clock()
-        for msg in loop.link.receive(now)[0]:
-            if isinstance(msg, CommandAck) and (result := loop.sender.on_ack(msg, now)) is not None:
-                loop.events.emit("info", "disarming", f"disarm: {result_name(result.result)}")
+        acks = [m for m in loop.link.receive(now)[0] if isinstance(m, CommandAck)]
+        results = [r for m in acks if (r := loop.sender.on_ack(m, now)) is not None]
         resend, failed = loop.sender.due(now)
         for message in resend:
             loop.link.send(message)
-        if failed:
-            loop.events.emit("warn", "disarm_unanswered", "the vehicle did not answer the disarm")
+        done = next((r for r in (*results, *failed) if r.name == "disarm"), None)  # not a stream request's
+    if done is not None and done.result is not None:
+        text = f"disarm of the vehicle this service armed: {result_name(done.result)}"
+        loop.events.emit("info" if done.result == 0 else "warn", "disarming", text)
+    else:
+        text = f"the vehicle did not answer the disarm within {DISARM_WAIT_S:g} s: it may still be armed"
+        loop.events.emit("warn", "disarm_unanswered", text)
 
 
 def metrics(config: ServiceConfig, loop: ServiceLoop) -> dict[str, object]:

@@ -40,6 +40,7 @@ class Startup:
     next_try: float = 0.0
     acks: set[str] = field(default_factory=set)
     arm_deadline: float = 0.0
+    arming_confirmed: bool = False  # the HEARTBEAT showed armed in MANUAL after the ACKs: standby
 
     def vehicle_found(self, now: float) -> StartupStep:
         self.tries, self.next_try = 0, now
@@ -109,7 +110,10 @@ class Startup:
 
     def armed(self, flyable: bool) -> StartupStep:
         """Standby once both commands were accepted and the HEARTBEAT shows armed in MANUAL."""
-        return StartupStep(event="armed") if flyable and self.acks >= {"arm", "mode"} else StartupStep()
+        if not (flyable and self.acks >= {"arm", "mode"}):
+            return StartupStep()
+        self.arming_confirmed = True
+        return StartupStep(event="armed")
 
     def arming_timeout(self, now: float) -> StartupStep:
         if now <= self.arm_deadline:

@@ -120,6 +120,13 @@ class Supervisor:
         return self._startup(self.startup.mission_ready(now, problem), now)
 
     @property
+    def disarm_due(self) -> bool:
+        """At the stop: a vehicle this service armed and that is still armed, as its HEARTBEAT says, or whose
+        arming was given up on before a HEARTBEAT showed it (a disarm then costs nothing; an armed vehicle
+        left behind could)."""
+        return self.we_armed and (self.armed or not self.startup.arming_confirmed)
+
+    @property
     def flyable(self) -> bool:
         return self.armed and self.mode in self.cfg.flight_modes
 
@@ -168,8 +175,8 @@ class Supervisor:
 
     def on_command_result(self, now: float, name: str, result: int | None) -> list[Action]:
         if self.phase is Phase.ARMING and name in ("arm", "mode"):
-            if result != 0:
-                self.we_armed = False
+            if name == "arm" and result not in (0, None):
+                self.we_armed = False  # refused: the vehicle did not arm. A refused mode leaves it armed
             return self._startup(self.startup.arm_result(name, result, self.flyable), now)
         if result != 0:
             text = result_name(result)

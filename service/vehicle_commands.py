@@ -1,8 +1,8 @@
 """COMMAND_LONG with its COMMAND_ACK: sent, matched, retried on a timeout, and a typed result. Pure.
 
 One command of each id may be outstanding (MAVLink's rule); a retry carries confirmation + 1. An ACK counts
-only when it comes from the autopilot (the link checks that) and is addressed to us: another ground station's
-refused command is not ours to report.
+only when it comes from the autopilot (the link checks that) and is addressed to us, or to all of our system's
+components (component 0), or to everyone: another ground station's refused command is not ours to report.
 """
 
 from __future__ import annotations
@@ -45,10 +45,7 @@ class CommandSender:
         return message
 
     def on_ack(self, ack: CommandAck, now: float) -> CommandResult | None:
-        if (ack.target_system, ack.target_component) not in (
-            self.us,
-            (0, 0),
-        ) or ack.command not in self._pending:
+        if not self.addressed_to_us(ack) or ack.command not in self._pending:
             self.not_ours += 1
             return None
         pending = self._pending[ack.command]
@@ -57,6 +54,11 @@ class CommandSender:
             return None
         del self._pending[ack.command]
         return CommandResult(pending.name, ack.command, ack.result, pending.attempts)
+
+    def addressed_to_us(self, ack: CommandAck) -> bool:
+        """To our system (or all systems), and to our component or all of our system's: 0 is the broadcast
+        id in both places (MAVLink's routing rules), so an ACK to (our system, 0) is ours."""
+        return ack.target_system in (0, self.us[0]) and ack.target_component in (0, self.us[1])
 
     def due(self, now: float) -> tuple[list[CommandLong], list[CommandResult]]:
         """The retries to send now, and the commands that got no answer at all."""

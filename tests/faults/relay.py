@@ -1,7 +1,8 @@
 """A man in the middle for the fault tests: forwards MAVLink between the SITL and the service, and attacks.
 
     python tests/faults/relay.py --listen PORT --service PORT [--impostor HZ] [--foreign-ack] [--unsigned]
-                                 [--replay] [--attitude-flood HZ] [--report FILE]
+                                 [--replay] [--attitude-flood HZ] [--ack-to-component-0] [--refuse-mode]
+                                 [--log-states] [--report FILE]
 
 The SITL sends to 127.0.0.1:PORT (its udpout); the relay forwards to the service's udpin port from a socket of
 its own, and back. To each side the relay is the peer: what it injects comes from the address they trust, so
@@ -11,6 +12,7 @@ only the component check, signing and replay protection stand between it and the
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import select
 import signal
@@ -47,6 +49,12 @@ def main() -> None:
     p.add_argument("--unsigned", action="store_true", help="unsigned commands to both ends")
     p.add_argument("--replay", action="store_true", help="replay each side's frames to it 1 s later")
     p.add_argument("--attitude-flood", type=float, default=0.0, help="copies of the last ATTITUDE per s")
+    p.add_argument("--ack-to-component-0", action="store_true", help="the vehicle's ACKs to (system, 0)")
+    p.add_argument(
+        "--refuse-mode",
+        action="store_true",
+        help="the vehicle's ACK of a mode change DENIED, after its arm ACK",
+    )
     p.add_argument("--report", type=Path, default=None)
     a = p.parse_args()
     signal.signal(signal.SIGTERM, lambda *_: STOP.update(now=True))
@@ -54,8 +62,9 @@ def main() -> None:
     service = ("127.0.0.1", a.service)
     sitl: tuple[str, int] | None = None
     impostor, gcs, fake_vehicle = Codec(1, 190), Codec(255, 190), Codec(1, 1)
-    counts = {"to_service": 0, "to_sitl": 0, "injected": 0, "replayed": 0}
+    counts = {"to_service": 0, "to_sitl": 0, "injected": 0, "replayed": 0, "acks_rewritten": 0}
     replay: list[tuple[float, socket.socket, tuple[str, int], bytes]] = []
+    acks = AckRewriter(a.ack_to_component_0, a.refuse_mode, counts)
     last_attitude: bytes | None = None
     next_inject = next_flood = time.monotonic() + 1.0
     while not STOP["now"]:
@@ -67,6 +76,10 @@ def main() -> None:
                     data, sitl = vehicle_side.recvfrom(65535)
                 except BlockingIOError:
                     break
+                if acks.wanted and _is_msg(data, COMMAND_ACK_ID):
+                    data = acks.rewrite(data, now)
+                    if data is None:
+                        continue  # held back (a mode ACK waiting for the arm's)
                 service_side.sendto(data, service)
                 counts["to_service"] += 1
                 if data[:1] == b"\xfd" and len(data) > 9 and data[7] == 30:
@@ -84,6 +97,9 @@ def main() -> None:
                     counts["to_sitl"] += 1
                     if a.replay:
                         replay.append((now + 1.0, vehicle_side, sitl, data))
+        for data in acks.released(now):
+            service_side.sendto(data, service)
+            counts["to_service"] += 1
         while replay and replay[0][0] <= now:
             _, sock, to, data = replay.pop(0)
             sock.sendto(data, to)
@@ -103,6 +119,53 @@ def main() -> None:
             next_flood = now
     if a.report is not None:
         a.report.write_text(json.dumps(counts))
+
+
+COMMAND_ACK_ID = 77
+MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_DENIED = 176, 400, 2
+HOLD_MODE_ACK_S = 1.0
+
+
+def _is_msg(data: bytes, msg_id: int) -> bool:
+    """A MAVLink 2 datagram whose (first) frame has this message id (three bytes, little-endian, at 7)."""
+    return data[:1] == b"\xfd" and len(data) > 10 and int.from_bytes(data[7:10], "little") == msg_id
+
+
+class AckRewriter:
+    """The vehicle's COMMAND_ACKs as a misbehaving vehicle would send them, re-encoded as the vehicle's.
+
+    --ack-to-component-0: addressed to (our system, 0), all of its components, as MAVLink allows.
+    --refuse-mode: the ACK of DO_SET_MODE held until the arm's ACK has gone by (or HOLD_MODE_ACK_S), then
+    passed on as DENIED: a vehicle that accepts the arm and then refuses the mode.
+    """
+
+    def __init__(self, to_component_0: bool, refuse_mode: bool, counts: dict[str, int]) -> None:
+        self.to_component_0, self.refuse_mode, self.counts = to_component_0, refuse_mode, counts
+        self.wanted = to_component_0 or refuse_mode
+        self._reader, self._vehicle = Codec(255, 190), Codec(1, 1)
+        self._held: list[tuple[float, bytes]] = []
+        self._arm_acked = False
+
+    def rewrite(self, data: bytes, now: float) -> bytes | None:
+        frames = self._reader.decode_datagram(data)
+        if len(frames) != 1 or not isinstance(frames[0].message, CommandAck):
+            return data
+        ack = frames[0].message
+        if self.to_component_0:
+            ack = dataclasses.replace(ack, target_component=0)
+        if self.refuse_mode and ack.command == MAV_CMD_DO_SET_MODE:
+            ack = dataclasses.replace(ack, result=MAV_RESULT_DENIED)
+            self._held.append((now + HOLD_MODE_ACK_S, self._vehicle.encode(ack)))
+            self.counts["acks_rewritten"] += 1
+            return None
+        self._arm_acked |= ack.command == MAV_CMD_COMPONENT_ARM_DISARM
+        self.counts["acks_rewritten"] += 1
+        return self._vehicle.encode(ack)
+
+    def released(self, now: float) -> list[bytes]:
+        due = [d for t, d in self._held if self._arm_acked or t <= now]
+        self._held = [(t, d) for t, d in self._held if not (self._arm_acked or t <= now)]
+        return due
 
 
 def _attacks(a, impostor, gcs, fake_vehicle, service, sitl, service_side, vehicle_side):  # type: ignore[no-untyped-def]

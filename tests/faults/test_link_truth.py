@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from auv_npc.harness.launch import Proc, free_udp_port, read_json, run_cli, start
+from auv_npc.harness.launch import Proc, fly, free_udp_port, read_json, run_cli, start, start_pair
 
 pytestmark = pytest.mark.integration
 
@@ -124,3 +124,43 @@ def test_a_key_file_others_can_read_is_refused_by_service_and_sitl_before_the_li
         assert f"the signing key file {key} has mode 644" in lines[0] and f"(chmod 600 {key})" in lines[0]
     report = read_json(tmp_path / "sitl.json")
     assert report["armed"] is False and not report["received"]  # not one frame of the service's reached it
+
+
+def test_acks_addressed_to_all_our_components_are_ours_arming_in_manual_succeeds(
+    tmp_path: Path, relay
+) -> None:
+    r = relay("--ack-to-component-0")
+    metrics, sitl = fly(
+        tmp_path,
+        ["--clock", "lockstep", "--duration", "30"],  # on after the service: it answers the disarm
+        ["--arm", "--duration", "20", "--no-telemetry"],
+        timeout=120,
+        middle=r,
+    )
+    r.stop()
+    assert read_json(r.report)["acks_rewritten"] >= 4  # mode, arm, the two streams, and the disarm
+    assert metrics["engaged"] == 1 and metrics["stop_reason"].startswith("--duration 20 s")
+    log = (tmp_path / "serve.log").read_text()
+    assert "disarm of the vehicle this service armed: ACCEPTED" in log and "NO_ANSWER" not in log
+    assert sitl["armed"] is False and not sitl["failsafes"]  # disarmed by the service, not by a failsafe
+
+
+def test_a_mode_refused_after_the_arm_ends_with_the_vehicle_disarmed_by_the_service(
+    tmp_path: Path, relay
+) -> None:
+    r = relay("--refuse-mode")
+    sitl, service = start_pair(tmp_path, [], ["--arm", "--no-telemetry"], middle=r)
+    try:
+        assert service.wait(60) == 1
+        sitl.wait_for("vehicle: Disarmed", 10)
+    finally:
+        sitl.stop()
+        service.stop()
+        r.stop()
+    log = service.text()
+    assert "vehicle did not accept mode (DENIED)" in log
+    assert "disarm of the vehicle this service armed: ACCEPTED" in log
+    vehicle = sitl.text()
+    assert vehicle.index("vehicle: Armed") < vehicle.index("vehicle: Disarmed")  # it had armed, then not
+    report = read_json(tmp_path / "sitl.json")
+    assert report["armed"] is False and not report["failsafes"]
