@@ -25,6 +25,7 @@ from auv_npc.protocol.messages import (
 )
 from auv_npc.protocol.state import StateAssembler, VehicleState
 from auv_npc.protocol.vehicle_commands import companion_heartbeat, param_request
+from auv_npc.service.batch import newest_state_only, pause_notice
 from auv_npc.service.events import EventLog
 from auv_npc.service.intake import StateIntake
 from auv_npc.service.mission_link import MissionLink
@@ -72,6 +73,9 @@ class LoopStats:
     internal_errors: int = 0
     manual_controls: int = 0
     neutral_sent: int = 0
+    states_skipped: int = 0  # after a pause: superseded by a newer state of the same batch, never answered
+    states_expired: int = 0  # received longer than the stale timeout before they would have been answered
+    commands_late: int = 0  # sent more than a control period after their state was received
     latency_us: array[float] = field(default_factory=lambda: array("d"))  # 8 bytes a state, not 32
     trace: Trace = field(default_factory=Trace)
 
@@ -104,6 +108,9 @@ class ServiceLoop:
         self.warm_spin = warm_spin
         self._stop_reason: str | None = None
         self._waited = False  # this batch was found waiting after a part of a rehearsal
+        self._wake_by = clock()  # the latest the loop asked to wake: a later wakeup was a pause
+        self._stale_s = supervisor.cfg.stale_timeout
+        self._period_ns = round(supervisor.cfg.control_period * 1e9)
 
     # ---- doing what the supervisor says --------------------------------------------------------------------
     def execute(self, actions: list[Action], now: float) -> None:
@@ -157,6 +164,10 @@ class ServiceLoop:
     def on_state(self, state: VehicleState, now: float, t_in: int) -> None:
         """The critical path: vet, decide, fly, send; then what the command did not need."""
         self.stats.states += 1
+        if self.clock() - now > self._stale_s:
+            # received before a pause in this batch: no command for it, the supervisor's timer holds neutral
+            self.stats.states_expired += 1
+            return
         intake = self.intake.accept(state)
         answer, actions = self.sup.on_state(now, intake)
         for a in actions:
@@ -177,6 +188,7 @@ class ServiceLoop:
             self._send(flight)
         t2 = time.perf_counter_ns()
         # ---- after the send: nothing below delays the command
+        self.stats.commands_late += answer is not Answer.SILENT and t2 - t_in > self._period_ns
         if answer is Answer.FLY:
             learnt = self.pilot.after_send()
             if learnt is not None:
@@ -221,6 +233,9 @@ class ServiceLoop:
             "commands_sent": self.stats.manual_controls,
             "dropped_states": sum(c[k] for k in ("duplicate", "out_of_order", "invalid", "implausible")),
             "unpaired_positions": self.assembler.unpaired,
+            "states_skipped": self.stats.states_skipped,
+            "states_expired": self.stats.states_expired,
+            "commands_late": self.stats.commands_late,
             **self.link.counters(),
         }
 
@@ -249,7 +264,9 @@ class ServiceLoop:
                 rehearse_at = self.rehearsal.due_at() if self.rehearsal is not None else None
                 if rehearse_at is not None:
                     wake = min(wake, rehearse_at)
-                ready = bool(select.select([self.link], [], [], min(max(wake - now, 0.0), MAX_WAIT_S))[0])
+                wait = min(max(wake - now, 0.0), MAX_WAIT_S)
+                self._wake_by = now + wait
+                ready = bool(select.select([self.link], [], [], wait)[0])
                 since = None  # the state-in time, when not the moment it is received (see Rehearsal.warm)
                 if not ready and rehearse_at is not None and self.clock() >= rehearse_at:
                     warm = self.rehearsal.warm  # type: ignore[union-attr]
@@ -269,13 +286,17 @@ class ServiceLoop:
         now = self.clock()
         messages, events = self.link.receive(now)
         self.execute(list(events), now)
-        for msg in messages:
+        batch = newest_state_only(messages, now - self._wake_by, self._stale_s)
+        for msg in batch.messages:
             try:
                 self.handle(msg, now, t_in)
             except Exception as exc:  # a bug must not end the loop that keeps the vehicle safe
                 self._internal_error(exc, msg)
             if self.sup.exit_code is not None:
                 break  # a stop ends the batch too: no state is answered after it
+        if batch.pause_s:  # said after the answer, which it must not delay
+            self.stats.states_skipped += batch.skipped
+            self.execute([pause_notice(batch)], now)
 
     def _internal_error(self, exc: Exception, msg: Message) -> None:
         self.stats.internal_errors += 1
