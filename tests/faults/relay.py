@@ -2,7 +2,7 @@
 
     python tests/faults/relay.py --listen PORT --service PORT [--impostor HZ] [--foreign-ack] [--unsigned]
                                  [--replay] [--attitude-flood HZ] [--ack-to-component-0] [--refuse-mode]
-                                 [--log-states] [--report FILE]
+                                 [--timeline] [--report FILE]
 
 The SITL sends to 127.0.0.1:PORT (its udpout); the relay forwards to the service's udpin port from a socket of
 its own, and back. To each side the relay is the peer: what it injects comes from the address they trust, so
@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from auv_npc.protocol.codec import Codec
+from auv_npc.protocol.command import is_neutral
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
@@ -55,6 +56,11 @@ def main() -> None:
         action="store_true",
         help="the vehicle's ACK of a mode change DENIED, after its arm ACK",
     )
+    p.add_argument(
+        "--timeline",
+        action="store_true",
+        help="the report lists when each state went to the service and each MANUAL_CONTROL came from it",
+    )
     p.add_argument("--report", type=Path, default=None)
     a = p.parse_args()
     signal.signal(signal.SIGTERM, lambda *_: STOP.update(now=True))
@@ -65,6 +71,9 @@ def main() -> None:
     counts = {"to_service": 0, "to_sitl": 0, "injected": 0, "replayed": 0, "acks_rewritten": 0}
     replay: list[tuple[float, socket.socket, tuple[str, int], bytes]] = []
     acks = AckRewriter(a.ack_to_component_0, a.refuse_mode, counts)
+    states: list[tuple[float, int]] = []  # time.monotonic (the test's clock too) of each state forwarded
+    commands: list[tuple[float, bool]] = []  # ... of each MANUAL_CONTROL, and whether it was neutral
+    reader = Codec(1, 1)
     last_attitude: bytes | None = None
     next_inject = next_flood = time.monotonic() + 1.0
     while not STOP["now"]:
@@ -82,6 +91,8 @@ def main() -> None:
                         continue  # held back (a mode ACK waiting for the arm's)
                 service_side.sendto(data, service)
                 counts["to_service"] += 1
+                if a.timeline and _is_msg(data, LOCAL_POSITION_NED_ID):  # a state is complete with it
+                    states.append((time.monotonic(), int.from_bytes(data[10:14], "little")))  # time_boot_ms
                 if data[:1] == b"\xfd" and len(data) > 9 and data[7] == 30:
                     last_attitude = data  # msgid 30 in MAVLink 2's header
                 if a.replay:
@@ -95,6 +106,8 @@ def main() -> None:
                 if sitl is not None:
                     vehicle_side.sendto(data, sitl)
                     counts["to_sitl"] += 1
+                    if a.timeline and _is_msg(data, MANUAL_CONTROL_ID):
+                        commands.append((time.monotonic(), _is_neutral(reader, data)))
                     if a.replay:
                         replay.append((now + 1.0, vehicle_side, sitl, data))
         for data in acks.released(now):
@@ -118,10 +131,11 @@ def main() -> None:
             counts["injected"] += burst
             next_flood = now
     if a.report is not None:
-        a.report.write_text(json.dumps(counts))
+        timeline = {"states": states, "manual_controls": commands} if a.timeline else {}
+        a.report.write_text(json.dumps({**counts, **timeline}))
 
 
-COMMAND_ACK_ID = 77
+COMMAND_ACK_ID, LOCAL_POSITION_NED_ID, MANUAL_CONTROL_ID = 77, 32, 69
 MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_RESULT_DENIED = 176, 400, 2
 HOLD_MODE_ACK_S = 1.0
 
@@ -129,6 +143,11 @@ HOLD_MODE_ACK_S = 1.0
 def _is_msg(data: bytes, msg_id: int) -> bool:
     """A MAVLink 2 datagram whose (first) frame has this message id (three bytes, little-endian, at 7)."""
     return data[:1] == b"\xfd" and len(data) > 10 and int.from_bytes(data[7:10], "little") == msg_id
+
+
+def _is_neutral(reader: Codec, data: bytes) -> bool:
+    frames = reader.decode_datagram(data)
+    return bool(frames) and isinstance(mc := frames[0].message, ManualControl) and is_neutral(mc)
 
 
 class AckRewriter:

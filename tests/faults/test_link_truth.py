@@ -7,12 +7,16 @@ misbehave in a way the SITL does not, the relay of tests/faults/relay.py between
 
 from __future__ import annotations
 
+import os
+import signal
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from auv_npc.harness.launch import Proc, fly, free_udp_port, read_json, run_cli, start, start_pair
+from tests.faults.conftest import wait_engaged
 
 pytestmark = pytest.mark.integration
 
@@ -164,3 +168,52 @@ def test_a_mode_refused_after_the_arm_ends_with_the_vehicle_disarmed_by_the_serv
     assert vehicle.index("vehicle: Armed") < vehicle.index("vehicle: Disarmed")  # it had armed, then not
     report = read_json(tmp_path / "sitl.json")
     assert report["armed"] is False and not report["failsafes"]
+
+
+STALE_S, PERIOD_S = 0.5, 0.05  # the service's defaults: --stale-timeout, 1 / --rate
+PAUSE_S = 1.0
+MARGIN_S = 0.05  # a state this close to SIGSTOP or SIGCONT may have been read before the stop or after
+
+
+def test_after_a_pause_no_state_that_waited_it_out_is_answered(tmp_path: Path, relay) -> None:
+    """SIGSTOP the service for 1 s while it flies a realtime SITL, then SIGCONT.
+
+    Which state a MANUAL_CONTROL answers is not on the wire (it carries no timestamp), so the service's own
+    trace says it: a row for each controller command sent, with its state's mission time, which is the
+    vehicle time less the mission's start (no reboot here). The relay says when each state reached the
+    service. No row may be for a state that reached it while it was stopped: those all waited the pause
+    out, and those that came before SIGCONT - STALE_S were older than the stale timeout by the time the
+    service could run again. The relay's count of what came after SIGCONT shows no burst either.
+    """
+    r = relay("--timeline")
+    sitl, service = start_pair(tmp_path, [], ["--arm", "--no-telemetry", "--out", str(tmp_path)], middle=r)
+    try:
+        wait_engaged(tmp_path)
+        time.sleep(3.0)  # flying, past the controller's start
+        os.kill(service.popen.pid, signal.SIGSTOP)
+        stopped = time.monotonic()
+        time.sleep(PAUSE_S)
+        os.kill(service.popen.pid, signal.SIGCONT)
+        resumed = time.monotonic()
+        time.sleep(2.0)
+        service.signal(signal.SIGTERM)
+        assert service.wait(30) == 0
+    finally:
+        sitl.stop()
+        service.stop()
+        r.stop()
+    metrics, timeline = read_json(tmp_path / "metrics.json"), read_json(r.report)
+    waited = {ms for f, ms in timeline["states"] if stopped + MARGIN_S < f < resumed - MARGIN_S}
+    assert len(waited) >= 15  # ~20 at 20 Hz: the pause really held states back
+    start = metrics["mission_start_vehicle_s"]
+    flown_ms = {round((start + t) * 1000) for t in np.load(tmp_path / "trace.npz")["t"]}
+    assert not waited & flown_ms, sorted(waited & flown_ms)
+    assert len(flown_ms) > 50  # the trace does cover the run: the check above is not vacuous
+    after = [(t, neutral) for t, neutral in timeline["manual_controls"] if resumed <= t < resumed + 0.2]
+    arrived = sum(resumed <= f < resumed + 0.2 for f, _ in timeline["states"])
+    # the newest waiting state (neutral: its 1 s gap is unconfirmed), the states since, and held neutrals
+    assert len(after) <= 1 + arrived + 0.2 / PERIOD_S + 1, after
+    assert metrics["states_skipped"] + metrics["states_expired"] >= len(waited) - 1
+    assert metrics["events"]["loop_paused"] >= 1 and metrics["commands_late"] <= 3
+    log = (tmp_path / "serve.log").read_text()
+    assert "loop_paused" in log and "Traceback" not in log
