@@ -156,6 +156,16 @@ class LinkRecord:
     telemetry_published: int = _doc("telemetry messages put while a subscriber or router matched them")
     telemetry_dropped: int = _doc("telemetry messages dropped rather than wait (a full queue, a failure)")
     telemetry_unheard: int = _doc("telemetry messages put while nothing matched them (nobody listening)")
+    states_skipped: int = field(
+        default=0, metadata={"description": "states that waited out a pause, superseded"}
+    )
+    states_expired: int = field(
+        default=0, metadata={"description": "states older than the stale timeout when their turn came"}
+    )
+    commands_late: int = field(
+        default=0,
+        metadata={"description": "MANUAL_CONTROL sent more than a control period after its state came"},
+    )
 
 
 @dataclass(frozen=True, slots=True)

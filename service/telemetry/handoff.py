@@ -26,8 +26,8 @@ ESTIMATED, HAS_ESTIMATE_STD, HAS_INNOVATION, HAS_INNOVATION_STD = (1 << i for i 
 # kind, flags; wall; state t x y z psi u v r; eta; mission time; wrench; wrench unsaturated; MANUAL_CONTROL;
 # reference: eta(t - lag), t_ref, eta(t_ref), error; horizon, xi_p; identifier |W|, y~, r; link: rtt, offset,
 # states, commands, dropped states, bad frames; messages the loop dropped so far; estimate, its std,
-# innovation, its std; disturbance, input gain, timing
-_STEP = struct.Struct("<BH d 8d 3d d 3d 3d 4i 3d d 3d 3d d 6d d 3d 3d 2d 4q q 6d 6d 6d 6d 3d 3d 2d")
+# innovation, its std; disturbance, input gain, timing; link: states skipped and expired, commands late
+_STEP = struct.Struct("<BH d 8d 3d d 3d 3d 4i 3d d 3d 3d d 6d d 3d 3d 2d 4q q 6d 6d 6d 6d 3d 3d 2d 3q")
 _HEADER = struct.Struct("<BI")  # kind, length of the JSON that follows
 MAX_JSON_BYTES = 16 << 20  # an event or the configuration is a few kB: a longer frame is a corrupt one
 STEP_SIZE = _STEP.size
@@ -70,6 +70,7 @@ class StepSample(NamedTuple):
     disturbance: tuple[float, float, float] | None
     input_gain: tuple[float, float, float] | None
     timing: tuple[float, float] | None
+    late_counts: tuple[int, int, int] = (0, 0, 0)  # states skipped and expired, commands late (service.loop)
 
     @property
     def messages(self) -> int:
@@ -154,6 +155,9 @@ def pack_step(
         link["bad_frames"],
         loop_dropped,
         *estimate,
+        link.get("states_skipped", 0),
+        link.get("states_expired", 0),
+        link.get("commands_late", 0),
     )
 
 
@@ -224,6 +228,7 @@ def unpack_step(buf: bytes | bytearray | memoryview, offset: int = 0) -> StepSam
         disturbance=v[80:83] if estimated else None,
         input_gain=v[83:86] if estimated else None,
         timing=v[86:88] if estimated else None,
+        late_counts=v[88:91],
     )
 
 

@@ -85,9 +85,10 @@ ESTIMATE = _template(
 )
 _COUNTS = ("states_received", "commands_sent", "dropped_states", "bad_frames")
 _TELEMETRY = ("telemetry_published", "telemetry_dropped", "telemetry_unheard")
+_LATE = ("states_skipped", "states_expired", "commands_late")
 LINK = _template(
     LinkRecord,
-    {**_T, "latency_s": "%s", "clock_offset_s": "%s", **dict.fromkeys((*_COUNTS, *_TELEMETRY), "%d")},
+    {**_T, "latency_s": "%s", "clock_offset_s": "%s", **dict.fromkeys((*_COUNTS, *_TELEMETRY, *_LATE), "%d")},
 )
 _STAMP = '"timestamp":{"sec":%d,"nsec":%d}'
 _XYZ, _XYZW = '{"x":%s,"y":%s,"z":%s}', '{"x":%s,"y":%s,"z":%s,"w":%s}'
@@ -155,7 +156,7 @@ class StepEncoder:
             if s.estimate is not None:
                 out.append(("estimate", _estimate_text(s, tw, c[24:])))
         telemetry = (counts.published, counts.dropped + s.loop_dropped, counts.unheard)
-        link = LINK % (*tw, latency_text, offset_text, *s.link_counts, *telemetry)
+        link = LINK % (*tw, latency_text, offset_text, *s.link_counts, *telemetry, *s.late_counts)
         stamp = foxglove_time(s.wall)
         pose = (stamp["sec"], stamp["nsec"], *r[11:18])
         out += [("link", link), ("pose", POSE % pose), ("tf", self._transform % pose)]

@@ -49,6 +49,9 @@ LINK = {
     "commands_sent": 11,
     "dropped_states": 1,
     "bad_frames": 3,
+    "states_skipped": 19,
+    "states_expired": 0,
+    "commands_late": 2,
 }
 
 
@@ -118,7 +121,7 @@ def _expected(vehicle, wall, state, eta, flight, link, counts):  # type: ignore[
     out += [
         (
             "link",
-            LinkRecord(t, wall, link["rtt_s"] / 2.0, link["clock_offset_s"], 12, 11, 1, 3, *counts),
+            LinkRecord(t, wall, link["rtt_s"] / 2.0, link["clock_offset_s"], 12, 11, 1, 3, *counts, 19, 0, 2),
         ),
         ("pose", foxglove_pose(wall, state.x, state.y, state.z, state.psi)),
         ("tf", foxglove_transform(wall, vehicle, state.x, state.y, state.z, state.psi)),

@@ -60,6 +60,7 @@ def samples(draw: st.DrawFn) -> StepSample:
         disturbance=draw(v3) if estimated else None,
         input_gain=draw(v3) if estimated else None,
         timing=draw(st.tuples(finite, finite)) if estimated else None,
+        late_counts=draw(st.tuples(counts, counts, counts)),
     )
 
 
