@@ -108,7 +108,8 @@ class ServiceLoop:
         self.warm_spin = warm_spin
         self._stop_reason: str | None = None
         self._waited = False  # this batch was found waiting after a part of a rehearsal
-        self._wake_by = clock()  # the latest the loop asked to wake: a later wakeup was a pause
+        self._wake_by = 0.0  # the latest the loop asked to wake: later than that, it was held up
+        self._overrun = 0.0  # how much later than _wake_by the pass before this one ended
         self._stale_s = supervisor.cfg.stale_timeout
         self._period_ns = round(supervisor.cfg.control_period * 1e9)
 
@@ -247,9 +248,11 @@ class ServiceLoop:
         gc.collect()
         gc.freeze()  # garbage collection pauses would land on a state being answered: collect between states
         gc.disable()
+        self._wake_by = self.clock()
         try:
             while self.sup.exit_code is None:
                 now = self.clock()
+                self._overrun = now - self._wake_by  # a pause after the last wakeup, while it was handled
                 if self._stop_reason is not None:
                     self.execute(self.sup.on_stop(now, self._stop_reason), now)
                     break
@@ -286,7 +289,8 @@ class ServiceLoop:
         now = self.clock()
         messages, events = self.link.receive(now)
         self.execute(list(events), now)
-        batch = newest_state_only(messages, now - self._wake_by, self._stale_s)
+        batch = newest_state_only(messages, max(now - self._wake_by, self._overrun), self._stale_s)
+        self._wake_by, self._overrun = now, 0.0  # awake from here: the next pass measures from this read
         for msg in batch.messages:
             try:
                 self.handle(msg, now, t_in)

@@ -214,6 +214,6 @@ def test_after_a_pause_no_state_that_waited_it_out_is_answered(tmp_path: Path, r
     # the newest waiting state (neutral: its 1 s gap is unconfirmed), the states since, and held neutrals
     assert len(after) <= 1 + arrived + 0.2 / PERIOD_S + 1, after
     assert metrics["states_skipped"] + metrics["states_expired"] >= len(waited) - 1
-    assert metrics["events"]["loop_paused"] >= 1 and metrics["commands_late"] <= 3
+    assert metrics["events"]["loop_paused"] == 1 and metrics["commands_late"] <= 3
     log = (tmp_path / "serve.log").read_text()
     assert "loop_paused" in log and "Traceback" not in log

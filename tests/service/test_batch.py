@@ -24,16 +24,24 @@ def _assembled(batch: Batch) -> list[float]:
 
 def test_a_batch_of_a_second_keeps_only_the_newest_state_and_everything_else() -> None:
     messages = [*_states(10.0, 10), HEARTBEAT, *_states(10.5, 11), CommandAck(400, 0)]  # 1 s of states
-    batch = newest_state_only(messages, late_s=0.0, stale_timeout=STALE)
+    batch = newest_state_only(messages, late_s=1.0, stale_timeout=STALE)
     assert _assembled(batch) == [11.0]  # the newest, still paired with its ATTITUDE
     assert batch.skipped == 20 and batch.pause_s == 1.0
     assert HEARTBEAT in batch.messages and CommandAck(400, 0) in batch.messages
 
 
 def test_without_a_pause_every_state_of_the_batch_is_handled() -> None:
-    messages = _states(10.0, 5)  # 0.2 s of states: a busy moment (or lockstep's states in flight), no pause
+    messages = _states(10.0, 5)  # a busy moment, no pause
     batch = newest_state_only(messages, late_s=0.1, stale_timeout=STALE)
     assert batch == Batch(messages) and len(_assembled(batch)) == 5
+
+
+def test_a_batch_spanning_more_vehicle_time_than_the_stale_timeout_is_no_pause_by_itself() -> None:
+    messages = _states(
+        10.0, 30
+    )  # 1.45 s: a lockstep SITL's lookahead, or a sped-up one, awaiting each answer
+    batch = newest_state_only(messages, late_s=0.0, stale_timeout=STALE)
+    assert batch == Batch(messages) and len(_assembled(batch)) == 30
 
 
 def test_a_late_wakeup_is_a_pause_even_when_the_waiting_states_are_close_in_vehicle_time() -> None:
@@ -51,13 +59,8 @@ def test_a_late_wakeup_with_one_state_or_none_is_said_with_nothing_to_skip() -> 
 
 def test_an_attitude_after_the_newest_position_is_kept_for_the_state_it_begins() -> None:
     messages = [*_states(10.0, 12), Attitude(10_700, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0)]
-    batch = newest_state_only(messages, late_s=0.0, stale_timeout=STALE)
+    batch = newest_state_only(messages, late_s=0.6, stale_timeout=STALE)
     assert batch.messages[-1] == messages[-1] and _assembled(batch) == [10.55]
-
-
-def test_a_vehicle_clock_going_back_in_the_batch_is_no_pause_by_itself() -> None:
-    messages = [*_states(100.0, 3), *_states(0.1, 3)]  # the autopilot rebooted: the intake judges that
-    assert newest_state_only(messages, late_s=0.0, stale_timeout=STALE) == Batch(messages)
 
 
 def test_odometry_states_are_dropped_alike() -> None:
@@ -65,7 +68,7 @@ def test_odometry_states_are_dropped_alike() -> None:
         Odometry(int((10.0 + i * 0.05) * 1e6), 1, 2, 0.0, 0.0, 0.0, (1.0, 0.0, 0.0, 0.0), 0, 0, 0, 0, 0, 0)
         for i in range(20)
     ]
-    batch = newest_state_only(odometry, late_s=0.0, stale_timeout=STALE)
+    batch = newest_state_only(odometry, late_s=1.0, stale_timeout=STALE)
     assert batch.messages == odometry[-1:] and batch.skipped == 19
 
 
