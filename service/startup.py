@@ -12,6 +12,7 @@ from auv_npc.protocol.ids import MODE_MANUAL
 from auv_npc.protocol.vehicle_commands import arm as arm_command
 from auv_npc.protocol.vehicle_commands import result_name, set_mode
 from auv_npc.service.phases import Action, Emit, FetchMission, RequestParams, SendCommand
+from auv_npc.service.signing_watch import NOTHING_REFUSED, Refused
 
 SYSID_PARAMS = ("SYSID_MYGCS", "MAV_GCS_SYSID")  # MAV_GCS_SYSID: newer firmware's name
 FRAME_PARAM = "FRAME_CONFIG"  # asked for with them: the preflight checks it against the profile
@@ -40,18 +41,22 @@ class Startup:
     next_try: float = 0.0
     acks: set[str] = field(default_factory=set)
     arm_deadline: float = 0.0
+    arming_confirmed: bool = False  # the HEARTBEAT showed armed in MANUAL after the ACKs: standby
 
     def vehicle_found(self, now: float) -> StartupStep:
         self.tries, self.next_try = 0, now
         return StartupStep(event="heartbeat")
 
-    def no_vehicle(self, now: float) -> StartupStep:
+    def no_vehicle(self, now: float, refused: Refused = NOTHING_REFUSED) -> StartupStep:
+        """Give up once the timeout has passed; `refused`: the frames signing turned away meanwhile."""
         if now - self.started <= self.heartbeat_timeout:
             return StartupStep()
+        why = refused.explain()
         return StartupStep(
             event="no_vehicle",
             exit_code=EXIT_ERROR,
-            message=f"no autopilot HEARTBEAT within {self.heartbeat_timeout:g} s",
+            message=f"no autopilot HEARTBEAT within {self.heartbeat_timeout:g} s"
+            + (f"; {why}" if why else ""),
         )
 
     def ask_sysid(self, now: float) -> StartupStep:
@@ -106,7 +111,10 @@ class Startup:
 
     def armed(self, flyable: bool) -> StartupStep:
         """Standby once both commands were accepted and the HEARTBEAT shows armed in MANUAL."""
-        return StartupStep(event="armed") if flyable and self.acks >= {"arm", "mode"} else StartupStep()
+        if not (flyable and self.acks >= {"arm", "mode"}):
+            return StartupStep()
+        self.arming_confirmed = True
+        return StartupStep(event="armed")
 
     def arming_timeout(self, now: float) -> StartupStep:
         if now <= self.arm_deadline:

@@ -38,6 +38,7 @@ from auv_npc.service.phases import (
 from auv_npc.service.preflight import Expectations, Preflight
 from auv_npc.service.rate import RateMonitor
 from auv_npc.service.response_check import ResponseCheck
+from auv_npc.service.signing_watch import NOTHING_REFUSED, Refused
 from auv_npc.service.startup import RETRY_S, Startup, StartupStep
 
 EXIT_OK = 0
@@ -162,6 +163,13 @@ class Supervisor:
         return self._startup(self.startup.mission_ready(now, problem), now)
 
     @property
+    def disarm_due(self) -> bool:
+        """At the stop: a vehicle this service armed and that is still armed, as its HEARTBEAT says, or whose
+        arming was given up on before a HEARTBEAT showed it (a disarm then costs nothing; an armed vehicle
+        left behind could)."""
+        return self.we_armed and (self.armed or not self.startup.arming_confirmed)
+
+    @property
     def flyable(self) -> bool:
         return self.armed and self.mode in self.cfg.flight_modes
 
@@ -213,8 +221,8 @@ class Supervisor:
 
     def on_command_result(self, now: float, name: str, result: int | None) -> list[Action]:
         if self.phase is Phase.ARMING and name in ("arm", "mode"):
-            if result != 0:
-                self.we_armed = False
+            if name == "arm" and result not in (0, None):
+                self.we_armed = False  # refused: the vehicle did not arm. A refused mode leaves it armed
             return self._startup(self.startup.arm_result(name, result, self.flyable), now)
         if result != 0:
             text = result_name(result)
@@ -388,7 +396,7 @@ class Supervisor:
         return self._finish("stop", now, EXIT_OK, reason, "stop_requested")
 
     # ---- time ----------------------------------------------------------------------------------------------
-    def tick(self, now: float) -> list[Action]:
+    def tick(self, now: float, refused: Refused = NOTHING_REFUSED) -> list[Action]:
         out: list[Action] = []
         if now >= self._next_heartbeat:
             out.append(SendHeartbeat(now - self.started, self.phase in FLYING))
@@ -397,7 +405,7 @@ class Supervisor:
             out.append(SendTimesync())
             self._next_timesync = now + 1.0
         if self.phase is Phase.WAIT_VEHICLE:
-            out += self._startup(self.startup.no_vehicle(now), now)
+            out += self._startup(self.startup.no_vehicle(now, refused), now)
         elif self.phase is Phase.CHECK_SYSID:
             out += self._startup(self.startup.ask_sysid(now), now)
         elif self.phase is Phase.ARMING:
