@@ -120,8 +120,11 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub: Any) -> None:
+    from auv_npc.harness import mavlink_router
+
     _add_simulate_parser(sub)
     _add_demo_parser(sub)
+    mavlink_router.add_parser(sub)
     p = sub.add_parser(
         "bench", help="benchmarks that print figures: control, loop, telemetry, robustness, soak"
     )

@@ -1,5 +1,5 @@
 """Engage only when told, one controller per vehicle, a vehicle that is not the profile's: real SITL, service,
-router (tests/faults/router.py, as a companion computer runs one) and ground stations over UDP."""
+router (`auv-npc router`, as a companion computer runs one) and ground stations over UDP."""
 
 from __future__ import annotations
 
@@ -12,10 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from auv_npc.harness.launch import Proc, free_udp_port, read_json, run_cli, start, start_pair
+from auv_npc.harness.launch import CLI, Proc, free_udp_port, read_json, run_cli, start, start_pair
 
 pytestmark = pytest.mark.integration
-HERE = Path(__file__).resolve().parent
 MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent)) or shutil.which("mavproxy.py")
 NEUTRAL = (0, 0, 500, 0)
 
@@ -31,7 +30,7 @@ class Routed:
         args = ["--listen", str(self.vehicle_port), "--listen", str(self.gcs_port)]
         args += [a for port in self.service_ports for a in ("--out", str(port))]
         args += ["--manual-control-log", str(self.log)]
-        self.router = subprocess.Popen([sys.executable, str(HERE / "router.py"), *args])
+        self.router = subprocess.Popen([*CLI, "router", *args])
         self.procs: list[Proc] = []
 
     def serve(self, index: int, *args: str) -> Proc:

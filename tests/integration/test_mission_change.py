@@ -1,5 +1,5 @@
 """The vehicle's mission changed while the service flies `--mission vehicle`: a real MAVProxy, a second ground
-station on the companion's router (tests/faults/router.py), uploads a different mission; the service names
+station on the companion's router (`auv-npc router`), uploads a different mission; the service names
 the change within 2 s of the vehicle's MISSION_ACK and, with `--on-mission-change follow`, flies the new
 one."""
 
@@ -15,11 +15,10 @@ from pathlib import Path
 
 import pytest
 
-from auv_npc.harness.launch import free_udp_port, start
+from auv_npc.harness.launch import CLI, free_udp_port, start
 
 pytestmark = pytest.mark.integration
 MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent)) or shutil.which("mavproxy.py")
-ROUTER = Path(__file__).resolve().parents[1] / "faults" / "router.py"
 ROV = ["--profile", "bluerov2-heavy", "--delay", "0.5"]
 HOME = ["--home", "56.1509", "10.2252"]
 # QGC WPL 110: home, 0.3 m/s, a 10 m square at 2 m depth; the second mission a 6 m triangle at 1.5 m
@@ -60,7 +59,7 @@ def test_a_mission_uploaded_by_a_second_station_is_noticed_within_2_s_and_follow
     (tmp_path / "second.txt").write_text(SECOND)
     vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
     routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
-    router = subprocess.Popen([sys.executable, str(ROUTER), *routes])
+    router = subprocess.Popen([*CLI, "router", *routes])
     log = tmp_path / "mavproxy.log"
     mavproxy = subprocess.Popen(
         [MAVPROXY, f"--master=udpout:127.0.0.1:{gcs_port}", "--default-modules=wp", "--state-basedir", "."],

@@ -1,8 +1,8 @@
-"""A MAVLink router for the tests, as a vehicle's companion computer runs one (BlueOS's, or mavlink-router):
-every datagram from one endpoint goes to every other endpoint.
+"""`auv-npc router`: a MAVLink router on loopback, as a vehicle's companion computer runs one (BlueOS's, or
+mavlink-router), for a laptop and the tests: every datagram from one endpoint goes to every other endpoint.
 
-    python tests/faults/router.py --listen PORT [--listen PORT ...] [--out PORT ...] [--report FILE]
-                                  [--manual-control-log FILE]
+    auv-npc router --listen PORT [--listen PORT ...] [--out PORT ...] [--report FILE]
+                   [--manual-control-log FILE]
 
 `--listen` ports are bound by the router: a peer that sends to one (the SITL's udpout, MAVProxy's
 `--master udpout:`) is that endpoint, the last address heard there (a ground-station command run twice comes
@@ -23,9 +23,10 @@ import select
 import signal
 import socket
 import struct
+import sys
 import time
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 STOP = {"now": False}
 MANUAL_CONTROL_ID = 69
@@ -45,16 +46,45 @@ def _socket(port: int = 0) -> socket.socket:
     return s
 
 
-def main() -> None:
-    p = argparse.ArgumentParser()
-    p.add_argument("--listen", type=int, action="append", default=[])
-    p.add_argument("--out", type=int, action="append", default=[])
-    p.add_argument("--report", type=Path, default=None)
-    p.add_argument("--manual-control-log", type=Path, default=None)
-    a = p.parse_args()
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser(
+        "router",
+        help="a MAVLink router on loopback, a laptop's stand-in for BlueOS's: SITL, service, GCS",
+        description="Every datagram from one endpoint to every other, as a companion computer's router "
+        "delivers the vehicle to the service and the ground stations, and an operator's command "
+        "(auv-npc engage, MAVProxy's long, QGroundControl) to the service. Loopback only. Ends on SIGTERM "
+        "or Ctrl-C.",
+    )
+    port = "PORT"
+    p.add_argument("--listen", type=_port, action="append", default=[], metavar=port,
+                   help="a port the router binds: whoever sends to it is that endpoint (the SITL's udpout, "
+                   "a ground station's udpout)")  # fmt: skip
+    p.add_argument("--out", type=_port, action="append", default=[], metavar=port,
+                   help="a port a peer listens on (the service's udpin): the router sends to it")  # fmt: skip
+    p.add_argument("--report", type=Path, default=None, metavar="FILE", help="datagrams per endpoint, JSON")
+    p.add_argument("--manual-control-log", type=Path, default=None, metavar="FILE",
+                   help="a line per MANUAL_CONTROL passed (for tests)")  # fmt: skip
+    p.set_defaults(handler=run)
+
+
+def _port(text: str) -> int:
+    if not text.isdigit() or not 0 < int(text) < 65536:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a UDP port (1..65535)")
+    return int(text)
+
+
+def run(a: argparse.Namespace) -> int:
+    if len(a.listen) + len(a.out) < 2:
+        print("router: give at least two endpoints (--listen, --out)", file=sys.stderr)
+        return 2
+    signal.signal(signal.SIGINT, lambda *_: STOP.update(now=True))
     log = a.manual_control_log.open("w", buffering=1) if a.manual_control_log else None
     signal.signal(signal.SIGTERM, lambda *_: STOP.update(now=True))
-    endpoints = [Endpoint(_socket(port), None) for port in a.listen]
+    try:
+        endpoints = [Endpoint(_socket(port), None) for port in a.listen]
+    except OSError as exc:
+        print(f"router: cannot bind a --listen port on 127.0.0.1: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     endpoints += [Endpoint(_socket(), ("127.0.0.1", port)) for port in a.out]
     by_socket = {e.sock: e for e in endpoints}
     index = {e.sock: i for i, e in enumerate(endpoints)}
@@ -77,6 +107,7 @@ def main() -> None:
                         e.sock.sendto(data, e.peer)
     if a.report is not None:
         a.report.write_text(json.dumps([e.datagrams_in for e in endpoints]))
+    return 0
 
 
 def _log_manual_control(data: bytes, log: TextIO, endpoint: int) -> None:
@@ -91,7 +122,3 @@ def _log_manual_control(data: bytes, log: TextIO, endpoint: int) -> None:
             x, y, z, r = struct.unpack_from("<hhhh", payload)
             log.write(f"{time.monotonic():.4f} {endpoint} {sysid} {compid} {x} {y} {z} {r}\n")
         at += 12 + length + 2 + (13 if incompat & 1 else 0)
-
-
-if __name__ == "__main__":
-    main()
