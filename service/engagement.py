@@ -4,7 +4,8 @@ Arming is not consent: with `--engage command` (the default) guidance engages on
 (service/operator.py), and a start is accepted only when the service could fly at once: the vehicle armed in
 a flight mode, fresh state, no other controller on the link, every preflight check passed. A refusal says
 why, to the operator's ground station (a STATUSTEXT) and in the events. `--engage on-arm` (CI, the SITL)
-starts by itself whenever it is waiting.
+starts by itself whenever it is waiting, as it always did: its preflight is reported in the events but
+not waited for, so that a lockstep run engages on the same state every time (CI's figures stay exact).
 """
 
 from __future__ import annotations

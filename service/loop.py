@@ -256,6 +256,8 @@ class ServiceLoop:
             leg = self.mission.progress(flight.output.t, state.t)
             if leg is not None:
                 self.execute([leg], now)
+            saturation = self.pilot.config.saturation
+            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation), now)
         if self.telemetry is not None and answer is not Answer.SILENT:
             self.telemetry.publish_step(state, intake.eta, flight, self.link_summary())
 

@@ -42,6 +42,7 @@ from auv_npc.service.signing_watch import NOTHING_REFUSED, Refused
 from auv_npc.service.startup import RETRY_S, Startup, StartupStep
 
 EXIT_OK = 0
+Wrench = tuple[float, float, float]
 EXIT_ABORTED = 3  # the vehicle is not the profile's, or the controller diverged: the run did not go well
 WAITING_EVERY_S = 30.0  # while waiting for the operator, said again this often
 
@@ -318,6 +319,13 @@ class Supervisor:
         out += [_ev("warn", "guidance_released", message), SendStatustext(SEVERITY_WARNING, reason)]
         return out + self._waiting(now)
 
+    def on_commanded(self, now: float, t: float, wrench: Wrench, saturation: Wrench | None) -> list[Action]:
+        """A command the controller flew: does the vehicle answer as its profile says (no chatter)?"""
+        if self.response is None or self.mismatch is not None or self.phase not in FLYING:
+            return []
+        mismatch = self.response.commanded(t, wrench, saturation)
+        return self._abort(now, mismatch, t) if mismatch is not None else []
+
     def _response(self, intake: Intake) -> str | None:
         """The vehicle against its profile's envelope (service/response_check.py), while flying."""
         if self.response is None or self.mismatch is not None:
@@ -386,7 +394,7 @@ class Supervisor:
             self.flyable,
             fresh,
             self.peers.blocking(now),
-            self.preflight_problems(now),
+            () if self.cfg.engage_on_arm else self.preflight_problems(now),  # on-arm: said, not waited for
             self._mode_names(),
         )
 

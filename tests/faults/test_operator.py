@@ -125,7 +125,7 @@ def test_mission_start_from_a_real_mavproxy_starts_the_mission(tmp_path: Path) -
     try:
         service = net.serve(0, "--arm")
         net.sitl("--speedup", "2")
-        service.wait_for("waiting_for_start", 60)
+        service.wait_for("INFO  preflight", 60)  # every check passed: a start now is accepted
         deadline = time.monotonic() + 60
         while "Detected vehicle" not in log.read_text(errors="replace"):
             assert time.monotonic() < deadline, log.read_text()

@@ -251,3 +251,29 @@ def test_a_start_is_refused_while_a_preflight_check_fails_and_says_which() -> No
     assert _ack(actions).result == MAV_RESULT_TEMPORARILY_REJECTED and s.phase is Phase.STANDBY
     said = " ".join(a.message for a in actions if isinstance(a, Emit))
     assert "preflight:" in said and "EKF" in said
+
+
+def test_a_command_that_swings_between_its_limits_for_two_seconds_stops_the_run() -> None:
+    """Flown on a vehicle far quicker than its model, the command goes bang-bang and the vehicle nowhere."""
+    s = _sup(on_arm=True, profile="infante")
+    s.on_heartbeat(0.0, True, MODE_MANUAL, 12)
+    s.on_param(0.1, "SYSID_MYGCS", 255.0)
+    s.on_state(0.2, _state(1.0))
+    limits = (2000.0, 2000.0, 2000.0)
+    said = []
+    for k in range(60):
+        t = 1.0 + PERIOD * k
+        yaw = 2000.0 * (-1) ** (k // 2)  # ++--++--: what a BlueROV2 flown as INFANTE was sent
+        said.append(s.on_commanded(0.2 + PERIOD * k, t, (0.0, 0.0, yaw), limits))
+        if s.exit_code is not None:
+            break
+    assert s.exit_code == EXIT_ABORTED and "swung" in (s.mismatch or "") and "'infante'" in s.mismatch
+    assert "yaw command" in s.mismatch
+    assert 1.5 <= PERIOD * k <= 2.0  # a full window of chatter, no more
+
+
+def test_saturated_commands_that_hold_their_sign_are_not_chatter() -> None:
+    """A rejoin from far off rides its limit for seconds: that is not a wrong profile."""
+    check = ResponseCheck(load_profile("infante"))
+    limits = (2000.0, 2000.0, 2000.0)
+    assert all(check.commanded(PERIOD * k, (2000.0, -2000.0, 0.0), limits) is None for k in range(200))
