@@ -49,6 +49,7 @@ class VehicleLink:
         self.codec = self.new_codec()
         self.transport = Transport(parse_connection(config.mavlink), self.codec, peer_ids=self.vehicle)
         self.foreign: Counter[tuple[int, int]] = Counter()
+        self._named: set[tuple[int, int]] = set()  # senders whose ignored frames were named once
         self.sent = 0
         self.signing = SigningWatch()
 
@@ -84,7 +85,8 @@ class VehicleLink:
                 messages.append(FromOther(source, frame.message))  # never taken as the autopilot's
                 self.foreign[source] += 1
             else:
-                if not self.foreign[source]:
+                if source not in self._named:
+                    self._named.add(source)
                     events.append(
                         Emit(
                             "info",

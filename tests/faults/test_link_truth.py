@@ -202,11 +202,11 @@ def test_after_a_pause_no_state_that_waited_it_out_is_answered(tmp_path: Path, r
         sitl.stop()
         service.stop()
         r.stop()
-    metrics, timeline = read_json(tmp_path / "metrics.json"), read_json(r.report)
+    metrics, timeline = read_json(tmp_path / "latest" / "metrics.json"), read_json(r.report)
     waited = {ms for f, ms in timeline["states"] if stopped + MARGIN_S < f < resumed - MARGIN_S}
     assert len(waited) >= 15  # ~20 at 20 Hz: the pause really held states back
     start = metrics["mission_start_vehicle_s"]
-    flown_ms = {round((start + t) * 1000) for t in np.load(tmp_path / "trace.npz")["t"]}
+    flown_ms = {round((start + t) * 1000) for t in np.load(tmp_path / "latest" / "trace.npz")["t"]}
     assert not waited & flown_ms, sorted(waited & flown_ms)
     assert len(flown_ms) > 50  # the trace does cover the run: the check above is not vacuous
     after = [(t, neutral) for t, neutral in timeline["manual_controls"] if resumed <= t < resumed + 0.2]

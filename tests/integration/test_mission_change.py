@@ -83,7 +83,8 @@ def test_a_mission_uploaded_by_a_second_station_is_noticed_within_2_s_and_follow
         _wait(log, "Detected vehicle", 60)
         mavproxy_says("wp load first.txt")
         _wait(log, "Sent all", 30)
-        serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--arm", "--no-telemetry", *ROV]
+        serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--arm", "--engage", "on-arm"]
+        serve += ["--no-telemetry", *ROV]
         serve += ["--mission", "vehicle", "--on-mission-change", "follow", "--out", str(tmp_path)]
         service = start(serve, tmp_path / "serve.log")
         service.wait_for("guidance_engaged", 90)  # its start-up (numba) is most of it
