@@ -24,16 +24,23 @@ class Batch:
     pause_s: float = 0.0  # how long the loop was held up (0: it was not, beyond the stale timeout)
 
 
-def newest_state_only(messages: list[Message], late_s: float, stale_timeout: float) -> Batch:
-    """The batch to handle. `late_s`: how much later than it meant to the loop came to read it.
+def newest_state_only(
+    messages: list[Message], late_s: float, stale_timeout: float, more_waiting: bool = False
+) -> Batch:
+    """The batch to handle. `late_s`: how much later than it meant to the loop came to read it;
+    `more_waiting`: the read was cut short, a newer part of the backlog is still in the socket.
 
     After a pause every state but the last to complete is dropped with the ATTITUDEs it would have been
     paired with; the ATTITUDE before the last trigger is kept (the assembler pairs the trigger with it), and
     so is everything that is not a state (HEARTBEATs, ACKs, parameters) and whatever follows the last trigger.
+    With more waiting, every state of this part is dropped: none of them is the newest.
     """
     if late_s <= stale_timeout:
         return Batch(messages)
     triggers = [i for i, m in enumerate(messages) if isinstance(m, LocalPositionNed | Odometry)]
+    if more_waiting:
+        kept = [m for m in messages if not isinstance(m, Attitude | LocalPositionNed | Odometry)]
+        return Batch(kept, len(triggers), late_s)
     if len(triggers) < 2:
         return Batch(messages, 0, late_s)
     newest = triggers[-1]

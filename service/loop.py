@@ -29,6 +29,7 @@ from auv_npc.protocol.messages import (
     Timesync,
 )
 from auv_npc.protocol.state import StateAssembler, VehicleState
+from auv_npc.protocol.transport import RECEIVE_BATCH
 from auv_npc.protocol.vehicle_commands import companion_heartbeat, param_request
 from auv_npc.service.batch import newest_state_only, pause_notice
 from auv_npc.service.engagement import statustext
@@ -334,10 +335,15 @@ class ServiceLoop:
         t_in = since if since is not None else time.perf_counter_ns()
         self._waited = since is not None
         now = self.clock()
+        read_before = self.link.transport.counters.datagrams
         messages, events = self.link.receive(now)
         self.execute(list(events), now)
-        batch = newest_state_only(messages, max(now - self._wake_by, self._overrun), self._stale_s)
-        self._wake_by, self._overrun = now, 0.0  # awake from here: the next pass measures from this read
+        # a full read left more of a backlog in the socket: the newest state is in a later read
+        more = self.link.transport.counters.datagrams - read_before >= RECEIVE_BATCH
+        late = max(now - self._wake_by, self._overrun)
+        batch = newest_state_only(messages, late, self._stale_s, more_waiting=more)
+        # awake from here: the next pass measures from this read, unless it is still the same backlog
+        self._wake_by, self._overrun = now, (late if more else 0.0)
         for msg in batch.messages:
             try:
                 self.handle(msg, now, t_in)

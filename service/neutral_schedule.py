@@ -16,6 +16,10 @@ class NeutralSchedule:
     def start_burst(self, now: float) -> None:
         self.burst_left, self.next_at = NEUTRAL_BURST, now
 
+    def cancel_burst(self) -> None:
+        """Flying again: what was left of a burst is not sent between the controller's commands."""
+        self.burst_left = 0
+
     def hold_from(self, now: float) -> None:
         """Held: a neutral now, then every period until flying resumes."""
         self.next_at = now

@@ -43,9 +43,9 @@ class OperatorCommand:
 
 
 def addressed_to(msg: CommandLong, us: tuple[int, int], vehicle_sysid: int) -> bool:
-    """Ours: to our component (or all components) of our system, of the vehicle's system (a companion's
-    natural address), or of every system."""
-    return msg.target_system in (0, us[0], vehicle_sysid) and msg.target_component in (0, us[1])
+    """Ours: to our component, of our system, of the vehicle's system (a companion's natural address) or of
+    every system. Never a broadcast to all components: the autopilot would take that MISSION_START too."""
+    return msg.target_system in (0, us[0], vehicle_sysid) and msg.target_component == us[1]
 
 
 def operator_command(

@@ -33,23 +33,38 @@ class PeerWatch:
     def heard_manual_control(self, now: float, source: tuple[int, int]) -> None:
         self._commanders[source] = _Heard(now, 0.0)
 
-    def blocking(self, now: float) -> str | None:
-        """Why this service must not command the vehicle now (None: nobody else is guiding it)."""
+    def blocker(self, now: float) -> tuple[str, tuple[int, int]] | None:
+        """Who is in the way now, as (kind, source): what the supervisor says once while it lasts."""
         for source, heard in self._commanders.items():
             if now - heard.at <= MANUAL_CONTROL_HEARD_S:
-                return (
-                    f"system {source[0]} component {source[1]} is sending MANUAL_CONTROL (another "
-                    "controller, or a ground station's joystick): the vehicle takes one"
-                )
-        ours = now - self.started
+                return ("manual_control", source)
         for source, heard in self._controllers.items():
-            if now - heard.at > HEARTBEAT_HEARD_S:
-                continue
-            theirs = heard.uptime_s + (now - heard.at)
-            if theirs > ours - SAME_START_S:
-                when = "before this one" if theirs > ours + SAME_START_S else "at the same time as this one"
-                return (
-                    f"another auv-npc (system {source[0]} component {source[1]}, up {theirs:.0f} s) was "
-                    f"started {when}: it guides this vehicle, this one stands down"
-                )
+            older = self._their_uptime(now, heard) > self._ours(now) - SAME_START_S
+            if now - heard.at <= HEARTBEAT_HEARD_S and older:
+                return ("auv-npc", source)
         return None
+
+    def blocking(self, now: float) -> str | None:
+        """Why this service must not command the vehicle now (None: nobody else is guiding it)."""
+        who = self.blocker(now)
+        if who is None:
+            return None
+        kind, source = who
+        if kind == "manual_control":
+            return (
+                f"system {source[0]} component {source[1]} is sending MANUAL_CONTROL (another "
+                "controller, or a ground station's joystick): the vehicle takes one"
+            )
+        theirs, ours = self._their_uptime(now, self._controllers[source]), self._ours(now)
+        when = "before this one" if theirs > ours + SAME_START_S else "at the same time as this one"
+        return (
+            f"another auv-npc (system {source[0]} component {source[1]}, up {theirs:.0f} s) was "
+            f"started {when}: it guides this vehicle, this one stands down"
+        )
+
+    def _ours(self, now: float) -> float:
+        return now - self.started
+
+    @staticmethod
+    def _their_uptime(now: float, heard: _Heard) -> float:
+        return heard.uptime_s + (now - heard.at)

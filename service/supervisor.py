@@ -74,7 +74,7 @@ class Supervisor:
         self.peers = PeerWatch(now)
         self.divergences: list[float | None] = []  # vehicle times the controller diverged at
         self.mismatch: str | None = None  # the vehicle is not the profile's: why
-        self._blocked: str | None = None  # another controller's reason, as last said
+        self._blocked: tuple[str, tuple[int, int]] | None = None  # the other controller last said
         self._next_waiting = 0.0
         self.phase = Phase.WAIT_VEHICLE
         self.armed = False
@@ -113,21 +113,21 @@ class Supervisor:
             return [
                 *self._stream_requests(),
                 _ev("info", "streams_requested", f"state streams every {period:g} s"),
-                *self._waiting(now),
+                *self._waiting(now, auto_start=True),
             ]
-        if to is Phase.STANDBY:
-            return self._waiting(now)
         return []
 
-    def _waiting(self, now: float) -> list[Action]:
-        """Standby: --engage on-arm starts at once; otherwise say what the service waits for."""
-        if self.cfg.engage_on_arm:
-            self.phase = Phase.READY  # the "start" transition, taken by itself
+    def _waiting(self, now: float, auto_start: bool) -> list[Action]:
+        """Standby: --engage on-arm starts by itself (but never after the operator's stop); otherwise say
+        what the service waits for."""
+        if self.cfg.engage_on_arm and auto_start:
+            self._go("start", now)
             modes = self._mode_names()
             return [_ev("info", "waiting_for_arm", f"--engage on-arm: engaging once armed in {modes}")]
         self._next_waiting = now + WAITING_EVERY_S
-        text = "waiting for the operator's start (auv-npc engage, or MAV_CMD_MISSION_START to system "
-        text += f"{self.cfg.sysid}); arming alone does not engage"
+        what = "a resume (auv-npc resume)" if self.cfg.engage_on_arm else "the operator's start"
+        text = f"waiting for {what}: auv-npc engage/resume, or MAV_CMD_MISSION_START to system "
+        text += f"{self.cfg.sysid} component 191; arming alone does not engage"
         return [_ev("info", "waiting_for_start", text), SendStatustext(SEVERITY_INFO, "waiting for start")]
 
     def _mode_names(self) -> str:
@@ -194,6 +194,8 @@ class Supervisor:
         if self.phase in FLYING and not self.flyable:
             reason = "vehicle no longer armed in a flight mode"
             out += self._disengage(now, reason) if self.cfg.engage_on_arm else self._release(now, reason)
+        elif self.phase is Phase.READY and not self.flyable and not self.cfg.engage_on_arm:
+            out += self._release(now, "the start lapsed: the vehicle is no longer armed in a flight mode")
         if (
             armed
             and mode not in self.cfg.flight_modes
@@ -279,8 +281,15 @@ class Supervisor:
             out.append(
                 _ev("info", "guidance_resumed", "the same mission, controller re-initialised", intake.t)
             )
-        if self.phase is Phase.READY and engagement.may_engage(self._conditions(now)):  # not per state flown
+        if self.phase is Phase.READY:  # not per state flown: the conditions cost a little
+            conditions = self._conditions(now)
+            if not engagement.may_engage(conditions) and not self.cfg.engage_on_arm:
+                # a start holds for the state it was given on: not for whenever the vehicle is flyable again
+                reason = engagement.refusal(conditions) or "not ready"
+                out += self._release(now, f"the start lapsed: {reason}")
+        if self.phase is Phase.READY and engagement.may_engage(self._conditions(now)):
             self._go("engage", now)
+            self.neutrals.cancel_burst()  # a disengagement's neutrals must not fall between our commands
             self.engagements += 1
             if self._mission_start is None or not self.cfg.resume:
                 self._mission_start = self._elapsed
@@ -308,16 +317,17 @@ class Supervisor:
         message = f"{reason}; a neutral burst, then no MANUAL_CONTROL"
         return [_ev("warn", "guidance_disengaged", message), RestartController("disengaged")]
 
-    def _release(self, now: float, reason: str) -> list[Action]:
-        """Out of guidance until the operator starts again: a neutral burst, then silence."""
+    def _release(self, now: float, reason: str, by_operator: bool = False) -> list[Action]:
+        """Out of guidance until the operator starts again: a neutral burst if it was flying, then silence."""
+        if self.phase in FLYING:
+            self.neutrals.start_burst(now)
         self._go("release", now)
-        self.neutrals.start_burst(now)
         out: list[Action] = [RestartController("released")]
         if self.response is not None:
             self.response.restart()
         message = f"{reason}; a neutral burst, then no MANUAL_CONTROL until the operator starts again"
         out += [_ev("warn", "guidance_released", message), SendStatustext(SEVERITY_WARNING, reason)]
-        return out + self._waiting(now)
+        return out + self._waiting(now, auto_start=not by_operator)
 
     def on_commanded(self, now: float, t: float, wrench: Wrench, saturation: Wrench | None) -> list[Action]:
         """A command the controller flew: does the vehicle answer as its profile says (no chatter)?"""
@@ -348,7 +358,7 @@ class Supervisor:
         message = f"operator {cmd.intent.value} from {who}: {result}, {verdict.message}"
         out.append(_ev(level, f"operator_{cmd.intent.value}", message, source=list(cmd.source)))
         if verdict.event == "release":
-            return out + self._release(now, verdict.message)
+            return out + self._release(now, verdict.message, by_operator=True)
         severity = SEVERITY_INFO if verdict.result == 0 else SEVERITY_WARNING
         out.append(SendStatustext(severity, verdict.message))
         if verdict.event == "start":
@@ -364,10 +374,11 @@ class Supervisor:
         return self._other_controllers(now)
 
     def _other_controllers(self, now: float) -> list[Action]:
-        reason = self.peers.blocking(now)
-        if reason == self._blocked:
+        who = self.peers.blocker(now)
+        if who == self._blocked:
             return []
-        self._blocked = reason
+        self._blocked = who
+        reason = self.peers.blocking(now)
         if reason is None:
             return [_ev("info", "other_controller_gone", "no other controller heard on the link")]
         out: list[Action] = [_ev("warn", "other_controller", f"{reason}; not engaging")]
@@ -387,12 +398,14 @@ class Supervisor:
             return [told, *finish]
         return self._release(now, "controller diverged: stopped")
 
+    def _fresh(self, now: float) -> bool:
+        return self._last_state_wall is not None and now - self._last_state_wall <= self.cfg.stale_timeout
+
     def _conditions(self, now: float) -> Conditions:
-        fresh = self._last_state_wall is not None and now - self._last_state_wall <= self.cfg.stale_timeout
         return Conditions(
             self.phase,
             self.flyable,
-            fresh,
+            self._fresh(now),
             self.peers.blocking(now),
             () if self.cfg.engage_on_arm else self.preflight_problems(now),  # on-arm: said, not waited for
             self._mode_names(),
@@ -425,7 +438,11 @@ class Supervisor:
     def _liveness(self, now: float) -> list[Action]:
         out: list[Action] = []
         if self.phase is Phase.STANDBY and now >= self._next_waiting:
-            out += self._waiting(now)
+            out += self._waiting(now, auto_start=False)
+        if self._blocked is not None:
+            out += self._other_controllers(now)  # gone: said, and no longer in the way
+        if self.phase is Phase.READY and not self.cfg.engage_on_arm and not self._fresh(now):
+            out += self._release(now, "the start lapsed: no fresh state from the vehicle")
         if self._last_state_wall is None and now >= self._next_streams:
             out += self._stream_requests()  # no state yet: the requests may have been lost; ask again
             self._next_streams = now + RETRY_S
@@ -482,4 +499,8 @@ class Supervisor:
         """A new mission (the vehicle's, followed): mission time from 0 at the next engagement, which lays it
         out from where the vehicle is; flying, a disengagement first (its neutral burst)."""
         self._mission_start, self.mission_end = None, None
-        return self._disengage(now, reason) if self.phase in FLYING else []
+        if self.phase not in FLYING:
+            return []
+        if self.cfg.engage_on_arm:
+            return self._disengage(now, reason)
+        return self._release(now, f"{reason}: start it to fly it")  # consent was for the mission before

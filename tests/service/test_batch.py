@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from auv_npc.protocol.messages import Attitude, CommandAck, Heartbeat, Odometry
+from auv_npc.protocol.messages import Attitude, CommandAck, Heartbeat, LocalPositionNed, Odometry
 from auv_npc.protocol.state import StateAssembler, state_messages
 from auv_npc.service.batch import Batch, newest_state_only, pause_notice
 
@@ -77,3 +77,12 @@ def test_the_notice_names_the_pause_and_the_states_skipped() -> None:
     assert notice.name == "loop_paused" and notice.level == "warn"
     assert "held up 1.04 s: 19 states" in notice.message
     assert notice.fields == {"pause_s": 1.04, "states_skipped": 19}
+
+
+def test_a_read_cut_short_by_the_batch_limit_answers_none_of_its_states() -> None:
+    """A stall long enough to fill more than one read: its first reads hold only older states."""
+    part = [Attitude(k * 50, 0, 0, 0, 0, 0, 0) if k % 2 else LocalPositionNed(k * 50, 0, 0, 0, 0, 0, 0)
+            for k in range(20)]  # fmt: skip
+    beat = Heartbeat(12, 3, 0, 19, 4)
+    batch = newest_state_only([*part, beat], late_s=3.0, stale_timeout=0.5, more_waiting=True)
+    assert batch.messages == [beat] and batch.skipped == 10

@@ -239,9 +239,11 @@ def test_heartbeats_carry_the_uptime_and_whether_engaged() -> None:
 def test_only_commands_addressed_to_the_service_are_the_operators() -> None:
     to_autopilot = CommandLong(1, 1, MAV_CMD_MISSION_START)  # ArduSub's own: AUTO mode, not ours
     assert operator_command(to_autopilot, GCS, US, 1) is None
-    for target in ((255, 191), (1, 191), (0, 0), (255, 0)):
+    for target in ((255, 191), (1, 191), (0, 191)):
         msg = CommandLong(*target, MAV_CMD_MISSION_START)
         assert operator_command(msg, GCS, US, 1) is not None
+    for broadcast in ((0, 0), (1, 0), (255, 0)):  # the autopilot takes these too: not ours to act on
+        assert operator_command(CommandLong(*broadcast, MAV_CMD_MISSION_START), GCS, US, 1) is None
 
 
 def test_a_start_is_refused_while_a_preflight_check_fails_and_says_which() -> None:
@@ -277,3 +279,57 @@ def test_saturated_commands_that_hold_their_sign_are_not_chatter() -> None:
     check = ResponseCheck(load_profile("infante"))
     limits = (2000.0, 2000.0, 2000.0)
     assert all(check.commanded(PERIOD * k, (2000.0, -2000.0, 0.0), limits) is None for k in range(200))
+
+
+def test_a_followed_mission_change_needs_a_new_start_and_no_burst_lands_between_commands() -> None:
+    s = _sup()
+    _standby(s)
+    _started(s)
+    s.on_state(0.35, _state(1.05))
+    s.restart_mission(0.4, "the vehicle's new mission")
+    assert s.phase is Phase.STANDBY  # consent was given for the mission before
+    answers = [s.on_state(0.45 + PERIOD * k, _state(1.1 + PERIOD * k))[0] for k in range(10)]
+    assert Answer.FLY not in answers
+    _started(s, now=1.0)
+    assert s.on_state(1.05, _state(2.0))[0] is Answer.FLY
+    assert not any(isinstance(a, SendNeutral) for k in range(10) for a in s.tick(1.06 + PERIOD * k))
+
+
+def test_with_on_arm_the_operators_stop_holds_until_a_resume() -> None:
+    s = _sup(on_arm=True)
+    s.on_heartbeat(0.0, True, MODE_MANUAL, 12)
+    s.on_param(0.1, "SYSID_MYGCS", 255.0)
+    assert s.on_state(0.2, _state(1.0))[0] is Answer.FLY
+    s.on_operator(0.3, _command(Intent.STOP))
+    answers = [s.on_state(0.35 + PERIOD * k, _state(1.05 + PERIOD * k))[0] for k in range(20)]
+    ticks = [a for k in range(70) for a in s.tick(2.0 + k)]  # the reminders never start it by themselves
+    assert Answer.FLY not in answers and s.phase is Phase.STANDBY and "waiting_for_start" in _names(ticks)
+    s.on_state(79.95, _state(79.9))
+    assert _ack(s.on_operator(80.0, _command(Intent.RESUME))).result == MAV_RESULT_ACCEPTED
+    assert s.on_state(80.05, _state(80.0))[0] is Answer.FLY
+
+
+@pytest.mark.parametrize("lapse", ["disarmed", "silent", "blocked"])
+def test_an_accepted_start_lapses_when_the_vehicle_cannot_be_flown_at_once(lapse: str) -> None:
+    s = _sup()
+    _standby(s)
+    _started(s)
+    if lapse == "disarmed":
+        s.on_heartbeat(0.31, False, MODE_MANUAL, 12)
+    elif lapse == "silent":
+        s.tick(5.0)
+    else:
+        s.on_peer_manual_control(0.31, (255, 190))
+        s.on_state(0.32, _state(1.02))
+    assert s.phase is Phase.STANDBY
+    s.on_heartbeat(10.0, True, MODE_MANUAL, 12)  # armed again later, for the pilot to drive
+    assert s.on_state(10.05, _state(10.0))[0] is Answer.SILENT
+
+
+def test_another_controller_is_said_once_and_its_leaving_is_seen_by_the_clock() -> None:
+    s = _sup()
+    _standby(s)
+    said = [n for k in range(5) for n in _names(s.on_peer_heartbeat(0.3 + k, US, 3600 + k))]
+    assert said.count("other_controller") == 1
+    gone = [n for k in range(10) for n in _names(s.tick(5.0 + k))]  # no HEARTBEAT from it any more
+    assert gone.count("other_controller_gone") == 1
