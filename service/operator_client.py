@@ -21,6 +21,7 @@ from auv_npc.protocol.settings import in_range, positive, setting, validate
 RESEND_S = 0.5
 STATUSTEXT_WAIT_S = 0.3  # after the ACK: the service's STATUSTEXT saying why
 MISSION_PLANNER_COMPID = 190  # MAV_COMP_ID_MISSIONPLANNER: a ground station's component
+_ID = in_range(1, 255)
 
 
 @dataclass(frozen=True)
@@ -31,13 +32,17 @@ class OperatorConfig:
         check=connection_problem,
         metavar="CONNECTION",
     )
-    target_system: int = setting(GCS_SYSID, "the service's MAVLink system id", check=in_range(1, 255))
-    target_component: int = setting(SERVICE_COMPID, "the service's component id", check=in_range(1, 255))
-    sysid: int = setting(GCS_SYSID, "this command's own system id", check=in_range(1, 255))
-    compid: int = setting(MISSION_PLANNER_COMPID, "this command's own component id", check=in_range(1, 255))
-    timeout: float = setting(5.0, "give up when the service has not answered in this long, s", check=positive)
+    target_system: int = setting(GCS_SYSID, "the service's MAVLink system id", check=_ID, metavar="ID")
+    target_component: int = setting(SERVICE_COMPID, "the service's component id", check=_ID, metavar="ID")
+    sysid: int = setting(GCS_SYSID, "this command's own system id", check=_ID, metavar="ID")
+    compid: int = setting(MISSION_PLANNER_COMPID, "this command's own component id", check=_ID, metavar="ID")
+    timeout: float = setting(
+        5.0, "give up when the service has not answered in this long, s", check=positive, metavar="S"
+    )
     signing_key_file: Path | None = setting(
-        None, "MAVLink 2 signing key file, as the service's (a signed link drops unsigned commands)"
+        None,
+        "MAVLink 2 signing key file, as the service's (a signed link drops unsigned commands)",
+        metavar="FILE",
     )
 
     def __post_init__(self) -> None:
