@@ -33,25 +33,25 @@ class Conditions:
 
 
 @dataclass(frozen=True)
-class Answer:
+class Reply:
     result: int  # MAV_RESULT_*
     event: str  # what the transition is (phases.TRANSITIONS), or "" for none
     message: str  # for the operator: what happened, or why not
 
 
-def answer(intent: Intent, c: Conditions) -> Answer:
-    """The answer to an operator's start, stop or resume."""
+def reply(intent: Intent, c: Conditions) -> Reply:
+    """The reply to an operator's start, stop or resume (phases.Answer is what a state is answered with)."""
     if intent is Intent.STOP:
         if c.phase in FLYING or c.phase is Phase.READY:
-            return Answer(MAV_RESULT_ACCEPTED, "release", "stopped by the operator: neutral, disengaged")
-        return Answer(MAV_RESULT_ACCEPTED, "", "not engaged: nothing to stop")
+            return Reply(MAV_RESULT_ACCEPTED, "release", "stopped by the operator: neutral, disengaged")
+        return Reply(MAV_RESULT_ACCEPTED, "", "not engaged: nothing to stop")
     if c.phase in FLYING or c.phase is Phase.READY:
-        return Answer(MAV_RESULT_ACCEPTED, "", "already started")
+        return Reply(MAV_RESULT_ACCEPTED, "", "already started")
     problem = refusal(c)
     if problem is not None:
         temporary = c.phase not in RUNNING or not c.fresh or bool(c.preflight)
-        return Answer(MAV_RESULT_TEMPORARILY_REJECTED if temporary else MAV_RESULT_DENIED, "", problem)
-    return Answer(MAV_RESULT_ACCEPTED, "start", f"{intent.value} accepted: engaging")
+        return Reply(MAV_RESULT_TEMPORARILY_REJECTED if temporary else MAV_RESULT_DENIED, "", problem)
+    return Reply(MAV_RESULT_ACCEPTED, "start", f"{intent.value} accepted: engaging")
 
 
 def refusal(c: Conditions) -> str | None:

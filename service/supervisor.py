@@ -350,18 +350,18 @@ class Supervisor:
     # ---- the operator, other controllers, the controller's own health --------------------------------------
     def on_operator(self, now: float, cmd: OperatorCommand) -> list[Action]:
         """An operator's start, stop or resume: answered (ACK and STATUSTEXT), and acted on."""
-        verdict = engagement.answer(cmd.intent, self._conditions(now))
-        out: list[Action] = [SendAck(cmd.command, verdict.result, cmd.source)]
+        reply = engagement.reply(cmd.intent, self._conditions(now))
+        out: list[Action] = [SendAck(cmd.command, reply.result, cmd.source)]
         who = f"system {cmd.source[0]} component {cmd.source[1]}"
-        level = "info" if verdict.result == 0 else "warn"
-        result = result_name(verdict.result)
-        message = f"operator {cmd.intent.value} from {who}: {result}, {verdict.message}"
+        level = "info" if reply.result == 0 else "warn"
+        result = result_name(reply.result)
+        message = f"operator {cmd.intent.value} from {who}: {result}, {reply.message}"
         out.append(_ev(level, f"operator_{cmd.intent.value}", message, source=list(cmd.source)))
-        if verdict.event == "release":
-            return out + self._release(now, verdict.message, by_operator=True)
-        severity = SEVERITY_INFO if verdict.result == 0 else SEVERITY_WARNING
-        out.append(SendStatustext(severity, verdict.message))
-        if verdict.event == "start":
+        if reply.event == "release":
+            return out + self._release(now, reply.message, by_operator=True)
+        severity = SEVERITY_INFO if reply.result == 0 else SEVERITY_WARNING
+        out.append(SendStatustext(severity, reply.message))
+        if reply.event == "start":
             self._go("start", now)
         return out
 
