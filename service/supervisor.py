@@ -281,13 +281,13 @@ class Supervisor:
             out.append(
                 _ev("info", "guidance_resumed", "the same mission, controller re-initialised", intake.t)
             )
-        if self.phase is Phase.READY:  # not per state flown: the conditions cost a little
-            conditions = self._conditions(now)
-            if not engagement.may_engage(conditions) and not self.cfg.engage_on_arm:
-                # a start holds for the state it was given on: not for whenever the vehicle is flyable again
-                reason = engagement.refusal(conditions) or "not ready"
-                out += self._release(now, f"the start lapsed: {reason}")
-        if self.phase is Phase.READY and engagement.may_engage(self._conditions(now)):
+        # the conditions cost a little: looked at in READY only, once a state, never per state flown
+        conditions = self._conditions(now) if self.phase is Phase.READY else None
+        if conditions is not None and not engagement.may_engage(conditions) and not self.cfg.engage_on_arm:
+            # a start holds for the state it was given on: not for whenever the vehicle is flyable again
+            reason = engagement.refusal(conditions) or "not ready"
+            out += self._release(now, f"the start lapsed: {reason}")
+        elif conditions is not None and engagement.may_engage(conditions):
             self._go("engage", now)
             self.neutrals.cancel_burst()  # a disengagement's neutrals must not fall between our commands
             self.engagements += 1
