@@ -40,6 +40,28 @@ def _non_negative(text: str) -> float:
 def _add_plant_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("simulated plant (beyond the paper; all off by default)")
     g.add_argument(
+        "--profile",
+        default="infante",
+        metavar="NAME|FILE",
+        help="vehicle flown and its controller's nominal model: infante, bluerov2-heavy or a TOML file "
+        "(default: %(default)s)",
+    )
+    g.add_argument(
+        "--actuators",
+        choices=("ideal", "ardusub"),
+        default="ideal",
+        help="ideal: the command is the force; ardusub: MANUAL_CONTROL through ArduSub's mixing and the "
+        "T200 curve of the profile's [actuators] (default: %(default)s)",
+    )
+    g.add_argument(
+        "--thrust-scale",
+        type=_positive,
+        default=1.0,
+        metavar="K",
+        help="with --actuators ardusub: the thrusters give K times the profile's thrust (a sagging "
+        "battery, worn propellers); the controller keeps the profile's",
+    )
+    g.add_argument(
         "--current",
         type=float,
         nargs=2,
@@ -156,7 +178,7 @@ def _add_bench_soak_parser(bench: Any) -> None:
 def _add_simulate_parser(sub: Any) -> None:
     p = sub.add_parser(
         "simulate",
-        help="offline closed loop: controller + INFANTE model + delay line, no network",
+        help="offline closed loop: controller + vehicle model + delay line, no network",
         description="Fly a scenario offline at full speed and write metrics.json and the paper's "
         "three figures (errors.png, wrench.png, path.png) to --out.",
     )

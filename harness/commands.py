@@ -45,9 +45,11 @@ def summary_line(metrics: dict[str, object]) -> str:
     )
 
 
-def offline_config(label: str, delay: float, estimator: bool = True) -> ControllerConfig:
+def offline_config(
+    label: str, delay: float, estimator: bool = True, profile: str = "infante"
+) -> ControllerConfig:
     """The preset flown offline; `estimator=False` hands the controller the raw report instead."""
-    config = controller_config(label, load_profile("infante"), delay)
+    config = controller_config(label, load_profile(profile), delay)
     return config if estimator else config.replace(estimator=None)
 
 
@@ -63,7 +65,8 @@ def run_offline(
     estimator: bool = True,
 ) -> SimResult:
     sc = scenario(scenario_name)
-    config = offline_config(label, sc.delay if delay is None else delay, estimator)
+    vehicle = plant.profile if plant is not None else "infante"
+    config = offline_config(label, sc.delay if delay is None else delay, estimator, vehicle)
     return simulate(
         label,
         config,
@@ -86,7 +89,14 @@ def plant_from_args(args: argparse.Namespace) -> PlantOptions:
     )
     noise = SensorNoise.from_values(args.noise) if args.noise is not None else SensorNoise()
     return PlantOptions(
-        param_scale=args.param_scale, env=env, plant_delay=args.plant_delay, noise=noise, seed=args.seed
+        param_scale=args.param_scale,
+        env=env,
+        plant_delay=args.plant_delay,
+        noise=noise,
+        seed=args.seed,
+        profile=args.profile,
+        actuators=args.actuators,
+        thrust_scale=args.thrust_scale,
     )
 
 

@@ -23,6 +23,7 @@ from auv_npc.service.control.config import ControllerConfig
 from auv_npc.service.control.controller import Controller
 from auv_npc.service.control.geometry import unwrap_heading, wrap_angle
 from auv_npc.service.control.output import ControllerDiverged, ControlOutput
+from auv_npc.service.flight.command_channel import CommandChannel, command_channel
 from auv_npc.service.report.metrics import is_diverged, metrics_window, summarise
 from auv_npc.service.report.trace import Trace
 from auv_npc.service.report.trace_file import write_trace
@@ -35,6 +36,8 @@ from auv_npc.sitl.dynamics import (
 )
 from auv_npc.sitl.integrator import PlanarIntegrator
 from auv_npc.sitl.sensor_noise import SensorNoise
+from auv_npc.vehicles.profile import VehicleProfile, load_profile
+from auv_npc.vehicles.thrust_chain import ThrustChain
 
 SIM_STEP_S = 0.01  # plant RK4 step (docs/controller.md: 0.01 s is ample)
 NEUTRAL = (0.0, 0.0, 0.0)
@@ -49,19 +52,41 @@ class PlantOptions:
     plant_delay: float | None = None  # true input delay, s; None: the controller's d
     noise: SensorNoise = field(default_factory=SensorNoise)
     seed: int = 0
+    profile: str = "infante"  # the vehicle flown: its planar model (and its thrust chain, below)
+    actuators: str = "ideal"  # ardusub: MANUAL_CONTROL through the profile's ArduSub chain and T200s
+    thrust_scale: float = 1.0  # the plant's thrusters give this times the profile's thrust (ardusub)
 
     def __post_init__(self) -> None:
+        if self.actuators not in ("ideal", "ardusub"):
+            raise ValueError(f"actuators must be ideal or ardusub, got {self.actuators!r}")
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ValueError(f"noise seed must be a non-negative integer, got {self.seed}")
         if not (self.param_scale > 0 and math.isfinite(self.param_scale)):
             raise ValueError(f"parameter scale must be positive, got {self.param_scale}")
 
     @property
+    def vehicle(self) -> VehicleProfile:
+        return load_profile(self.profile)
+
+    @property
     def params(self) -> InfanteParams:
-        return InfanteParams().scaled(self.param_scale) if self.param_scale != 1.0 else InfanteParams()
+        nominal = InfanteParams(**self.vehicle.planar_coefficients())
+        return nominal.scaled(self.param_scale) if self.param_scale != 1.0 else nominal
+
+    @property
+    def chain(self) -> ThrustChain | None:
+        if self.actuators == "ideal":
+            return None
+        chain = self.vehicle.thrust_chain()
+        if chain is None:
+            raise ValueError(f"profile {self.profile!r} has no [actuators] for --actuators ardusub")
+        return chain.weaker(self.thrust_scale) if self.thrust_scale != 1.0 else chain
 
     def summary(self) -> dict[str, object]:
         return {
+            "profile": self.profile,
+            "actuators": self.actuators,
+            "thrust_scale": self.thrust_scale,
             "param_scale": self.param_scale,
             "current": [self.env.current_north, self.env.current_east],
             "thruster_lag_s": self.env.thruster_lag,
@@ -139,10 +164,19 @@ def physics_steps(plant_delay: float, h: float) -> int:
 
 
 class _Vehicle:
-    """The simulated vehicle: true state, its delay line, and what it reports (with its sensors' noise)."""
+    """The simulated vehicle: true state, its delay line, and what it reports (with its sensors' noise).
+    With a thrust chain, each command goes out as the MANUAL_CONTROL `channel` makes of it and moves the
+    vehicle by what the chain's thrusters give for those sticks."""
 
-    def __init__(self, plant: PlantOptions, params: InfanteParams, start: tuple[float, float, float]) -> None:
+    def __init__(
+        self,
+        plant: PlantOptions,
+        params: InfanteParams,
+        start: tuple[float, float, float],
+        channel: CommandChannel | None = None,
+    ) -> None:
         self.plant, self.params = plant, params
+        self._chain, self._channel = plant.chain, channel
         self._physics = PlanarIntegrator(params, plant.env)
         self.state = initial_state(*start)
         self._rng = np.random.default_rng(plant.seed)
@@ -169,6 +203,9 @@ class _Vehicle:
     def advance(self, wrench: tuple[float, float, float], substeps: int, h: float, lag_steps: int) -> None:
         """One control period of physics: each physics step applies the command sent plant-delay earlier."""
         k = len(self._sent)
+        if self._chain is not None and self._channel is not None:
+            mc = self._channel.encode(wrench)
+            wrench = self._chain.wrench((mc.x, mc.y, mc.z, mc.r))[:3]
         self._sent.append(wrench)
         for i in range(substeps):
             j = (k * substeps + i - lag_steps) // substeps
@@ -198,9 +235,12 @@ def simulate(
     h = ts / substeps
     lag_steps = physics_steps(config.delay if plant.plant_delay is None else plant.plant_delay, h)
     oracle = EarthFrameModel(true_params) if config.predictor == "oracle" else None
-    controller = Controller(config, scenario.path, oracle=oracle)
+    # the service's own channel from wrench to sticks, where the vehicle takes sticks
+    channel = command_channel(config, plant.vehicle, 1) if plant.actuators == "ardusub" else None
+    actuator = channel.delivered if channel is not None else None
+    controller = Controller(config, scenario.path, oracle=oracle, actuator=actuator)
     result = SimResult(label, config, scenario, duration, Trace(), None, None, 0.0, plant)
-    vehicle = _Vehicle(plant, true_params, scenario.start)
+    vehicle = _Vehicle(plant, true_params, scenario.start, channel)
     steps = round(duration / ts)
     wall0 = time.perf_counter()
     for k in range(steps + 1):

@@ -6,10 +6,12 @@ failsafe (FS_PILOT_INPUT, FS_PILOT_TIMEOUT) is emulated since ArduSub's own SITL
 
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
+from auv_npc.vehicles.thrust_chain import ThrustChain
 
 MODES = frozenset({MODE_STABILIZE, MODE_ALT_HOLD, MODE_MANUAL})  # the modes this vehicle has
 
@@ -30,6 +32,8 @@ DEFAULT_PARAMS: dict[str, float] = {
     "SIM_UP_LOSS": 0.0,
     # ArduSub's default frame, 1 (Vectored: a BlueROV2); the SITL sets its profile's frame over it
     "FRAME_CONFIG": 1.0,
+    # The pilot gain MANUAL_CONTROL is scaled by; ArduSub's default, 0.5 (the SITL sets its profile's)
+    "JS_GAIN_DEFAULT": 0.5,
 }
 INTEGER_PARAMS = {"SYSID_THISMAV", "SYSID_MYGCS", "FS_PILOT_INPUT", "FRAME_CONFIG"}
 
@@ -104,6 +108,11 @@ class SubState:
         if action == FS_PILOT_DISARM:
             self.arm(t, False)
         return True
+
+    def thrust_chain(self, chain: ThrustChain) -> ThrustChain:
+        """The chain at this vehicle's pilot gain now (JS_GAIN_DEFAULT, clamped as ArduSub does)."""
+        gain = min(max(self.params["JS_GAIN_DEFAULT"], 0.1), 1.0)
+        return chain if chain.pilot_gain == gain else dataclasses.replace(chain, pilot_gain=gain)
 
     def set_param(self, name: str, value: float) -> bool:
         if name not in self.params:

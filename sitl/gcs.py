@@ -30,6 +30,7 @@ from auv_npc.protocol.signing import SigningKey
 from auv_npc.sitl.ardusub import INTEGER_PARAMS, SubState
 from auv_npc.sitl.streams import STREAMABLE, Streams
 from auv_npc.vehicles.profile import ManualControlScale
+from auv_npc.vehicles.thrust_chain import ThrustChain
 
 ACCEPTED, DENIED, UNSUPPORTED = 0, 2, 3
 PARAM_INT32, PARAM_REAL32 = 6, 9
@@ -47,8 +48,10 @@ class GcsReply:
 
 
 class GroundStationHandler:
-    def __init__(self, sub: SubState, streams: Streams, scale: ManualControlScale) -> None:
-        self.sub, self.streams, self.scale = sub, streams, scale
+    def __init__(
+        self, sub: SubState, streams: Streams, scale: ManualControlScale, chain: ThrustChain | None = None
+    ) -> None:
+        self.sub, self.streams, self.scale, self.chain = sub, streams, scale, chain
         self.last_manual_control: ManualControl | None = None
 
     def manual_control(self, msg: ManualControl, source_system: int, t: float) -> Thrust | None:
@@ -57,6 +60,8 @@ class GroundStationHandler:
         self.last_manual_control = msg
         if self.sub.manual_control_gate(t, source_system, msg.target) is not None:
             return None
+        if self.chain is not None:
+            return self.sub.thrust_chain(self.chain).wrench((msg.x, msg.y, msg.z, msg.r))
         x, y, n = manual_control_to_wrench(msg, (self.scale.x, self.scale.y, self.scale.r))
         return (x, y, n, heave_force(msg, self.scale.z))
 

@@ -14,6 +14,7 @@ from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState
 from auv_npc.sitl.heave import HeaveParams, HeaveState, rk4_heave
 from auv_npc.sitl.integrator import PlanarIntegrator
 from auv_npc.vehicles.profile import VehicleProfile
+from auv_npc.vehicles.thrust_chain import ThrustChain
 
 Command = tuple[float, float, float, float]  # X N, Y N, N N m, Z N (down)
 
@@ -24,6 +25,9 @@ class SitlPlant:
     params: InfanteParams
     env: Environment
     heave: HeaveParams
+    # ArduSub's mixing and the T200s between MANUAL_CONTROL and the hull; None: the profile's linear full
+    # scale (the thrust limits are then the clip of `env.saturation` and `heave.z_limit`)
+    chain: ThrustChain | None = None
 
     @functools.cached_property
     def planar(self) -> PlanarIntegrator:
@@ -35,12 +39,22 @@ def plant_from_profile(
     current: tuple[float, float] = (0.0, 0.0),
     scale: float = 1.0,
     saturate: bool = True,
+    actuators: str = "ideal",
+    thrust_scale: float = 1.0,
 ) -> SitlPlant:
     """The plant a profile describes; `scale` mis-specifies every mass and damping term (as the profile's
     `scaled`), `current` is a constant earth-frame water current (north, east m/s), `saturate=False` lifts
-    the thruster limits (the paper's unlimited plant)."""
+    the thruster limits (the paper's unlimited plant). `actuators="ardusub"` puts the profile's thrust
+    chain between MANUAL_CONTROL and the hull: the thrusters then limit themselves, one by one, and give
+    `thrust_scale` times the profile's thrust."""
     if scale != 1.0:
         profile = profile.scaled(scale)
+    chain = profile.thrust_chain() if actuators == "ardusub" else None
+    if actuators == "ardusub" and chain is None:
+        raise ValueError(f"profile {profile.name!r} has no [actuators] for --actuators ardusub")
+    if chain is not None and thrust_scale != 1.0:
+        chain = chain.weaker(thrust_scale)
+    saturate = saturate and chain is None
     thrusters = profile.thrusters
     params = InfanteParams(**profile.planar_coefficients())
     env = Environment(
@@ -58,7 +72,7 @@ def plant_from_profile(
         z_limit=thrusters.z if saturate else None,
         thruster_lag=thrusters.time_constant,
     )
-    return SitlPlant(profile.name, params, env, heave)
+    return SitlPlant(profile.name, params, env, heave, chain)
 
 
 def step(

@@ -78,11 +78,13 @@ class SitlServer:
         self._apply_link_params()
         self.streams = Streams(PHYSICS_STEP_S)
         self.vehicle = config.plant.vehicle()
-        self.gcs = GroundStationHandler(self.sub, self.streams, self.vehicle.manual_control)
+        self.plant = config.plant.plant()
+        if self.plant.chain is not None and "JS_GAIN_DEFAULT" not in config.params:
+            self.sub.set_param("JS_GAIN_DEFAULT", self.plant.chain.pilot_gain)  # the profile's vehicle
+        self.gcs = GroundStationHandler(self.sub, self.streams, self.vehicle.manual_control, self.plant.chain)
         key = load_key(config.signing_key_file) if config.signing_key_file is not None else None
         self.codec = Codec(self.sub.sysid, VEHICLE_COMPID, key, clock=time.time)
         self.transport = Transport(parse_connection(config.mavlink), self.codec)
-        self.plant = config.plant.plant()
         self.faults = FaultPlan(tuple(parse_injection(i) for i in config.inject))
         self.noise = SensorNoise.from_values(config.plant.noise) if config.plant.noise else SensorNoise()
         self._noise_rng = np.random.default_rng(config.seed)  # the offline loop's noise stream, seed for seed

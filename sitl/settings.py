@@ -63,6 +63,20 @@ class PlantSettings:
         check=positive,
         metavar=("X", "Y", "N"),
     )
+    actuators: str = setting(
+        "profile",
+        "between MANUAL_CONTROL and the hull: ardusub (ArduSub's frame mixing, PWM and the T200 curve of the "
+        "profile's [actuators]), ideal (force linear in the sticks, the profile's full scale), profile "
+        "(ardusub where the profile has [actuators], else ideal)",
+        choices=("profile", "ardusub", "ideal"),
+    )
+    thrust_scale: float = setting(
+        1.0,
+        "with the ardusub actuators: the thrusters give K times the profile's thrust (a sagging battery, "
+        "worn propellers; the service keeps the profile's)",
+        check=positive,
+        metavar="K",
+    )
     noise: tuple[float, ...] = setting(
         (),
         "white measurement noise on what the vehicle reports (never on the truth), standard deviations: "
@@ -85,7 +99,13 @@ class PlantSettings:
         return load_profile(self.profile)
 
     def plant(self) -> SitlPlant:
-        plant = plant_from_profile(self.vehicle(), self.current, self.param_scale)
+        vehicle = self.vehicle()
+        actuators = self.actuators
+        if actuators == "profile":
+            actuators = "ardusub" if vehicle.actuators is not None else "ideal"
+        plant = plant_from_profile(
+            vehicle, self.current, self.param_scale, actuators=actuators, thrust_scale=self.thrust_scale
+        )
         env = plant.env
         if self.thruster_limit is not None:
             env = dataclasses.replace(env, saturation=self.thruster_limit)

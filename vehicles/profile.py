@@ -18,7 +18,10 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+from auv_npc.vehicles.ardusub_mixer import FRAMES
 from auv_npc.vehicles.profile_file import FRAME_CONFIGS, parse_profile_file, read_profile_text
+from auv_npc.vehicles.thrust_chain import ThrustChain
+from auv_npc.vehicles.thrust_curve import ThrustCurve
 
 PROFILE_PACKAGE_DIR = "profiles"
 
@@ -74,6 +77,16 @@ class Thrusters:
 
 
 @dataclass(frozen=True)
+class Actuators:
+    """ArduSub's MANUAL chain to T200 thrusters (vehicles/thrust_chain.py); the frame is the profile's."""
+
+    forward_max: float = _f("positive", "N")  # one thruster, full output in its strong direction
+    reverse_max: float = _f("positive", "N")
+    deadband_us: float = _f("deadband_us", "us")  # the ESC's: no thrust within 1500 +- this
+    pilot_gain: float = _f("pilot_gain", "")  # JS_GAIN_DEFAULT the vehicle runs with
+
+
+@dataclass(frozen=True)
 class ManualControlScale:
     # Force or torque at full deflection: x, y, r at +-1000, z at 0 or 1000 (500 is neutral).
     x: float = _f("positive", "N")
@@ -112,7 +125,9 @@ SECTIONS: dict[str, type] = {
     "thrusters": Thrusters,
     "manual_control": ManualControlScale,
     "planning": PlanningLimits,
+    "actuators": Actuators,
 }
+OPTIONAL_SECTIONS = frozenset({"actuators"})  # a profile without it: MANUAL_CONTROL taken as linear
 
 
 @dataclass(frozen=True)
@@ -128,6 +143,14 @@ class VehicleProfile:
     planning: PlanningLimits
     description: str = ""
     frame: str = ""  # ArduSub's frame (a FRAME_CONFIGS name), "" if the profile names none
+    actuators: Actuators | None = None
+
+    def thrust_chain(self) -> ThrustChain | None:
+        """MANUAL_CONTROL -> thrust as ArduSub and the T200s make it; None: the profile describes none."""
+        a = self.actuators
+        if a is None:
+            return None
+        return ThrustChain(self.frame, ThrustCurve(a.forward_max, a.reverse_max, a.deadband_us), a.pilot_gain)
 
     @property
     def frame_config(self) -> int | None:
@@ -208,8 +231,15 @@ def known_profiles() -> tuple[str, ...]:
 def load_profile(name_or_path: str | Path) -> VehicleProfile:
     """A shipped profile by name (`infante`, `bluerov2-heavy`) or any profile file by path."""
     text, where = _profile_source(name_or_path)
-    fields = parse_profile_file(text, where, SECTIONS)
-    sections = {name: cls(**fields.sections[name]) for name, cls in SECTIONS.items()}
+    fields = parse_profile_file(text, where, SECTIONS, OPTIONAL_SECTIONS)
+    sections = {
+        name: cls(**fields.sections[name]) for name, cls in SECTIONS.items() if name in fields.sections
+    }
+    if "actuators" in sections and fields.frame not in FRAMES:
+        raise ValueError(
+            f"{where}: frame {fields.frame or '(none)'!r} has no mixer for [actuators]; "
+            f"known: {', '.join(FRAMES)}"
+        )
     return VehicleProfile(
         name=fields.name,
         source=fields.source,

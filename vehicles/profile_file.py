@@ -15,6 +15,8 @@ _RULES = {
     "nonnegative": (lambda v: v >= 0, ">= 0"),
     "nonpositive": (lambda v: v <= 0, "<= 0 (Fossen's sign: a resisting derivative is negative)"),
     "any": (lambda v: True, ""),
+    "pilot_gain": (lambda v: 0.1 <= v <= 1.0, "in [0.1, 1] (ArduSub constrains its pilot gain so)"),
+    "deadband_us": (lambda v: 0 <= v < 400, "in [0, 400) us (ArduSub's outputs span 1500 +- 400 us)"),
 }
 
 
@@ -34,8 +36,11 @@ def read_profile_text(path: Path) -> str:
         raise ValueError(f"cannot read vehicle profile {path}: {exc.strerror or exc}") from None
 
 
-def parse_profile_file(text: str, where: str, sections: dict[str, type]) -> ProfileFields:
-    """Check `text` against `sections` (table name -> dataclass whose fields carry a `rule` metadata)."""
+def parse_profile_file(
+    text: str, where: str, sections: dict[str, type], optional: frozenset[str] = frozenset()
+) -> ProfileFields:
+    """Check `text` against `sections` (table name -> dataclass whose fields carry a `rule` metadata);
+    a table in `optional` may be absent (and is then missing from the result's sections)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -46,7 +51,11 @@ def parse_profile_file(text: str, where: str, sections: dict[str, type]) -> Prof
             f"{where}: unknown key(s) {', '.join(unknown)}; expected tables {', '.join(sections)}"
         )
     texts = {key: _text(data, key, required, where) for key, required in _TEXT_KEYS.items()}
-    parsed = {name: _section(data, name, cls, where) for name, cls in sections.items()}
+    parsed = {
+        name: _section(data, name, cls, where)
+        for name, cls in sections.items()
+        if name in data or name not in optional
+    }
     return ProfileFields(
         name=texts["name"],
         source=texts["source"],

@@ -146,6 +146,9 @@ class ControllerConfig:
     estimator: EstimatorConfig | None = None  # model = "physics" only; None: the raw measurement
     rejoin_s: float = 0.0  # > 0: join the path from the start pose over this long (model = "physics")
     rejoin_shape: Literal["cubic", "quintic"] = "quintic"  # the blend of the rejoin (docs/controller.md)
+    # thrust_chain: command through the profile's ArduSub chain and T200 curve, learning and predicting
+    # on the wrench it gives (a profile without [actuators]: linear); linear: MANUAL_CONTROL as force
+    actuators: Literal["linear", "thrust_chain"] = "linear"
 
     def __post_init__(self) -> None:
         _require_finite(
@@ -179,6 +182,7 @@ class ControllerConfig:
             ("predictor", ("paper", "anchored", "oracle", "none")),
             ("reference_timing", ("t", "preview")),
             ("order", ("learn_first", "command_first")),
+            ("actuators", ("linear", "thrust_chain")),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}")
@@ -222,10 +226,13 @@ _DEFAULT = ControllerConfig(
     estimator=EstimatorConfig(),
     rejoin_s=16.0,
     rejoin_shape="cubic",
+    actuators="thrust_chain",
 )
 
 PRESETS: dict[str, ControllerConfig] = {
     "default": _DEFAULT,
+    # The default before the thrust chain (issue 22), kept bit for bit: MANUAL_CONTROL taken as force.
+    "default-linear": _DEFAULT.replace(actuators="linear"),
     "anchored": _ANCHORED,
     "paper": _PAPER,
     # Baselines run with the anchored options otherwise, exactly as they did beside the first release.

@@ -12,15 +12,15 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 
-from auv_npc.protocol.command import as_sent, neutral, wrench_to_manual_control
+from auv_npc.protocol.command import neutral
 from auv_npc.protocol.messages import ManualControl
 from auv_npc.service.actions import Emit
 from auv_npc.service.control.config import ControllerConfig, Damping, preset
 from auv_npc.service.control.controller import Controller
 from auv_npc.service.control.output import ControllerDiverged, ControllerInputError, ControlOutput
 from auv_npc.service.control.reference import CONTROL_PERIOD_S
+from auv_npc.service.flight.command_channel import command_channel
 from auv_npc.service.flight.depth_hold import DepthHold
 from auv_npc.service.flight.intake import Intake
 from auv_npc.service.mission import DepthSample, MissionItem, MissionReference
@@ -74,8 +74,7 @@ class Pilot:
         oracle: Callable[..., tuple[float, float, float]] | None = None,
     ) -> None:
         self.config, self.mission, self.profile, self.target = config, mission, profile, target
-        self.full_scale = full_scale if full_scale is not None else profile.full_scale
-        self.heave_scale = profile.manual_control.z
+        self.channel = command_channel(config, profile, target, full_scale)
         self._oracle = oracle
         self.depth = self._depth_hold()
         self.reference: MissionReference | None = None
@@ -106,8 +105,7 @@ class Pilot:
         self.controller = self._controller(self.reference)
 
     def _controller(self, reference: MissionReference) -> Controller:
-        actuator = partial(as_sent, full_scale=self.full_scale)
-        return Controller(self.config, reference, oracle=self._oracle, actuator=actuator)
+        return Controller(self.config, reference, oracle=self._oracle, actuator=self.channel.delivered)
 
     def _depth_hold(self) -> DepthHold:
         return DepthHold(
@@ -194,5 +192,5 @@ class Pilot:
             self.reset()
             message = f"{exc}; sending neutral and re-initialising"
             return self.neutral(mission_time, Emit("error", DIVERGED, message, intake.t))
-        mc = wrench_to_manual_control(out.wrench, self.full_scale, self.target, heave, self.heave_scale)
+        mc = self.channel.encode(out.wrench, heave)
         return Flight(out.wrench, mc, out, mission_time, None, heave, now.z)

@@ -118,10 +118,16 @@ def test_a_second_service_never_commands_a_vehicle_the_first_flies(tmp_path: Pat
 
 
 def test_the_wrong_profile_is_stopped_within_5_s_of_engaging_with_exit_3(tmp_path: Path) -> None:
-    """The issue's case: a BlueROV2 Heavy flown with the default INFANTE profile (a 2.2 t AUV's forces)."""
+    """The issue's case: a BlueROV2 Heavy flown with the default INFANTE profile (a 2.2 t AUV's forces).
+
+    On the linear actuators the check names the profile. Through the ArduSub chain the controller diverges
+    first (1.5 s, exit 3 as well, neutral sent): the deadband leaves it no response to learn from."""
     sitl, service = start_pair(
         tmp_path,
-        ["--clock", "lockstep", "--profile", "bluerov2-heavy", "--delay", "0.5", "--duration", "120"],
+        [
+            *("--clock", "lockstep", "--profile", "bluerov2-heavy", "--actuators", "ideal"),
+            *("--delay", "0.5", "--duration", "120"),
+        ],
         ["--mission", "lawnmower", "--arm", "--duration", "120", "--no-telemetry", "--out", str(tmp_path)],
     )
     try:

@@ -208,3 +208,46 @@ def test_simulate_cli_takes_the_sensing_options(tmp_path: Path) -> None:
     assert metrics["plant"]["plant_delay_s"] == 2.2 and metrics["plant"]["seed"] == 3
     assert metrics["estimator"] is False and metrics["scored_on"] == "truth"
     assert (tmp_path / "measured.npz").is_file()
+
+
+def _heavy(preset_name: str, delay: float) -> dict[str, object]:
+    sc = scenario("paper-circle")
+    config = offline_config(preset_name, delay, profile="bluerov2-heavy")
+    plant = PlantOptions(profile="bluerov2-heavy", actuators="ardusub")
+    return simulate(preset_name, config, sc, 200.0, plant=plant).metrics()
+
+
+def test_default_tracks_through_the_ardusub_thrust_chain_where_the_linear_one_cannot() -> None:
+    chain = _heavy("default", 4.0)
+    assert chain["rms_position_m"] <= 0.02 and not chain["diverged"]  # issue 22's actuator target
+    assert chain["plant"]["actuators"] == "ardusub"  # type: ignore[index]
+    linear = _heavy("default-linear", 4.0)
+    assert linear["diverged"] or linear["rms_position_m"] > 1.0
+
+
+@pytest.mark.integration
+def test_cli_names_a_bad_actuator_field_in_one_line(tmp_path: Path) -> None:
+    text = (Path(__file__).parents[2] / "vehicles" / "profiles" / "bluerov2-heavy.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("pilot_gain = 1.0", "pilot_gain = 3.0"))
+    proc = subprocess.run(
+        [
+            *(sys.executable, "-m", "auv_npc.cli", "simulate", "--profile", str(bad)),
+            *("--actuators", "ardusub", "--out", str(tmp_path / "out")),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "[actuators] pilot_gain must be in [0.1, 1]" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    proc = subprocess.run(
+        [sys.executable, "-m", "auv_npc.cli", "simulate", "--actuators", "ardusub", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert proc.returncode == 2 and "has no [actuators]" in proc.stderr, proc.stderr

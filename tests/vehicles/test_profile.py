@@ -130,3 +130,35 @@ def test_bad_profile_files_name_the_file_and_key(tmp_path: Path, old: str, new: 
         load_profile(path)
     assert str(path) in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def _heavy_edited(tmp_path: Path, old: str, new: str) -> Path:
+    text = (SHIPPED / "bluerov2-heavy.toml").read_text()
+    assert old in text, old
+    path = tmp_path / "heavy.toml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("pilot_gain = 1.0", "", r"\[actuators\] missing key pilot_gain"),
+        ("pilot_gain = 1.0", "pilot_gain = 2.0", r"\[actuators\] pilot_gain must be in \[0.1, 1\]"),
+        ("deadband_us = 25.0", "deadband_us = 500.0", r"\[actuators\] deadband_us must be in \[0, 400\)"),
+        ("reverse_max = 23.9", "reverse_max = -1", r"\[actuators\] reverse_max must be > 0"),
+        ('frame = "vectored_6dof"', 'frame = "bluerov1"', r"frame 'bluerov1' has no mixer for \[actuators\]"),
+        ('frame = "vectored_6dof"', "", r"frame '\(none\)' has no mixer for \[actuators\]"),
+    ],
+)
+def test_bad_actuator_fields_name_the_field(tmp_path: Path, old: str, new: str, message: str) -> None:
+    path = _heavy_edited(tmp_path, old, new)
+    with pytest.raises(ValueError, match=message) as info:
+        load_profile(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+def test_actuators_are_optional_and_the_heavy_has_them() -> None:
+    assert load_profile("infante").thrust_chain() is None
+    chain = load_profile("bluerov2-heavy").thrust_chain()
+    assert chain is not None and chain.frame == "vectored_6dof" and chain.curve.reverse_max == 23.9

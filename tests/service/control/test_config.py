@@ -82,5 +82,5 @@ def test_nan_and_non_hurwitz_options_are_refused() -> None:
 
 
 def test_unknown_preset_names_the_choices() -> None:
-    with pytest.raises(ValueError, match="default, anchored, paper"):
+    with pytest.raises(ValueError, match="default, default-linear, anchored, paper"):
         preset("fast")

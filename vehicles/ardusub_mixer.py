@@ -1,0 +1,95 @@
+"""ArduSub in MANUAL mode, from MANUAL_CONTROL to each motor's PWM, for the vectored frames. Pure.
+
+Facts from ArduSub's source (this is a re-statement, not a port):
+- joystick.cpp: each stick becomes an RC channel, x, y, r as 1500 + 0.4 gain x us and z as
+  1500 - 400 gain + 0.8 gain z us (gain: the pilot gain, JS_GAIN_DEFAULT), whole microseconds; MANUAL mode
+  reads each channel as (pwm - 1500) / 400, so the mode's inputs are steps of 1/400 and at most +-gain;
+- AP_Motors6DOF: per-motor factors for yaw, forward, lateral and throttle (the frame's table below); on
+  `vectored_6dof` (BlueROV2 Heavy) the horizontal motors' yaw + forward + lateral mix is divided by its
+  largest |value| when that exceeds 1 (its direction kept), the vertical motors' mix likewise; on
+  `vectored` (BlueROV2) each motor is clipped on its own, and the rear thrusters' forward share is limited
+  to 1 - MOT_FV_CPLNG_K |throttle| (forward-vertical coupling, K = 1 by default);
+- a motor's output o in [-1, 1] is sent as 1500 + 400 o us, whole microseconds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from auv_npc.vehicles.thrust_curve import PWM_HALF_RANGE_US, PWM_NEUTRAL_US
+
+Inputs = tuple[float, float, float, float]  # forward, lateral, yaw, throttle (climb positive), each +-1
+
+
+@dataclass(frozen=True)
+class MotorFactors:
+    yaw: float
+    forward: float
+    lateral: float
+    throttle: float
+
+
+_HORIZONTAL = (  # motors 1-4: front-right, front-left, rear-right, rear-left (AP_Motors6DOF)
+    MotorFactors(1.0, -1.0, 1.0, 0.0),
+    MotorFactors(-1.0, -1.0, -1.0, 0.0),
+    MotorFactors(-1.0, 1.0, 1.0, 0.0),
+    MotorFactors(1.0, 1.0, -1.0, 0.0),
+)
+_VERTICAL = MotorFactors(0.0, 0.0, 0.0, -1.0)
+FRAMES: dict[str, tuple[MotorFactors, ...]] = {
+    "vectored": _HORIZONTAL + (_VERTICAL,) * 2,
+    "vectored_6dof": _HORIZONTAL + (_VERTICAL,) * 4,
+}
+# Which horizontal motors are "rear" for a forward (+1) or backward (-1) command: AP_Motors6DOF's
+# forward_coupling_direction, the ones whose forward share the coupling limit caps.
+_COUPLING_DIRECTION = (-1.0, -1.0, 1.0, 1.0)
+
+
+def stick_inputs(x: int, y: int, z: int, r: int, gain: float) -> Inputs:
+    """MANUAL_CONTROL's axes as MANUAL mode reads them: through whole-microsecond RC channels."""
+    rpy_scale = 0.4 * gain
+    throttle_scale = 0.8 * gain
+
+    def channel(pwm: float) -> float:
+        us = min(max(int(pwm), 1100), 1900)  # int16 truncation, as the C assignment does
+        return (us - PWM_NEUTRAL_US) / PWM_HALF_RANGE_US
+
+    return (
+        channel(PWM_NEUTRAL_US + rpy_scale * x),
+        channel(PWM_NEUTRAL_US + rpy_scale * y),
+        channel(PWM_NEUTRAL_US + rpy_scale * r),
+        channel(PWM_NEUTRAL_US - 500 * throttle_scale + throttle_scale * z),
+    )
+
+
+def motor_outputs(frame: str, inputs: Inputs, coupling_k: float = 1.0) -> tuple[float, ...]:
+    """Each motor's output in [-1, 1] for the mode's inputs."""
+    forward, lateral, yaw, throttle = inputs
+    motors = FRAMES[frame]
+    if frame == "vectored_6dof":
+        yfl = [yaw * m.yaw + forward * m.forward + lateral * m.lateral for m in motors]
+        rpt = [throttle * m.throttle for m in motors]
+        yfl_max = max(1.0, *(abs(v) for v in yfl))
+        rpt_max = max(1.0, *(abs(v) for v in rpt))
+        return tuple(_clip(a / rpt_max + b / yfl_max) for a, b in zip(rpt, yfl, strict=True))
+    limit = max(0.0, 1.0 - coupling_k * abs(throttle))
+    out = []
+    for i, m in enumerate(motors):
+        share = forward
+        direction = _COUPLING_DIRECTION[i] if i < len(_COUPLING_DIRECTION) else 0.0
+        if forward != 0.0 and direction != 0.0 and (forward < 0) == (direction < 0):
+            share = min(max(forward, -limit), limit)
+        out.append(_clip(yaw * m.yaw + throttle * m.throttle + share * m.forward + lateral * m.lateral))
+    return tuple(out)
+
+
+def output_pwm(output: float) -> int:
+    """The pulse a motor output is sent as (whole microseconds, truncated as ArduSub's int16)."""
+    return int(PWM_NEUTRAL_US + PWM_HALF_RANGE_US * output)
+
+
+def _clip(v: float) -> float:
+    if not math.isfinite(v):
+        raise ValueError(f"motor output {v} is not finite")
+    return min(max(v, -1.0), 1.0)
