@@ -6,6 +6,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from auv_npc.harness.cli_plant import (
+    add_plant_options,
+    add_simulate_sensing_options,
+    non_negative,
+    positive,
+)
 from auv_npc.harness.scenarios import SCENARIOS
 from auv_npc.service.settings import PRESET_NAMES
 from auv_npc.settings.output_paths import ready_folder
@@ -14,111 +20,6 @@ from auv_npc.settings.output_paths import ready_folder
 def _add_out(parser: Any, default: str) -> None:
     """Every command's output folder, said the same way."""
     parser.add_argument("--out", default=default, metavar="DIR", help="output folder (default: %(default)s)")
-
-
-def _number(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-
-
-def _positive(text: str) -> float:
-    value = _number(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = _number(text)
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
-
-
-def _add_plant_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("simulated plant (beyond the paper; all off by default)")
-    g.add_argument(
-        "--profile",
-        default="infante",
-        metavar="NAME|FILE",
-        help="vehicle flown and its controller's nominal model: infante, bluerov2-heavy or a TOML file "
-        "(default: %(default)s)",
-    )
-    g.add_argument(
-        "--actuators",
-        choices=("ideal", "ardusub"),
-        default="ideal",
-        help="ideal: the command is the force; ardusub: MANUAL_CONTROL through ArduSub's mixing and the "
-        "T200 curve of the profile's [actuators] (default: %(default)s)",
-    )
-    g.add_argument(
-        "--thrust-scale",
-        type=_positive,
-        default=1.0,
-        metavar="K",
-        help="with --actuators ardusub: the thrusters give K times the profile's thrust (a sagging "
-        "battery, worn propellers); the controller keeps the profile's",
-    )
-    g.add_argument(
-        "--current",
-        type=float,
-        nargs=2,
-        metavar=("NORTH", "EAST"),
-        default=(0.0, 0.0),
-        help="constant water current, m/s",
-    )
-    g.add_argument(
-        "--thruster-lag",
-        type=_non_negative,
-        default=0.0,
-        metavar="SECONDS",
-        help="first-order thruster time constant",
-    )
-    g.add_argument(
-        "--thruster-limit",
-        type=_positive,
-        nargs=3,
-        metavar=("X", "Y", "N"),
-        default=None,
-        help="thruster saturation of the plant, N and N m",
-    )
-    g.add_argument(
-        "--param-scale",
-        type=_positive,
-        default=1.0,
-        metavar="K",
-        help="scale every mass and damping coefficient of the plant (the controller keeps M)",
-    )
-
-
-def _add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
-    """`simulate` only: true delay, sensor noise and its seed, and the estimator switch."""
-    g = p.add_argument_group("delay and sensing (beyond the paper; all off by default)")
-    g.add_argument(
-        "--plant-delay",
-        type=float,
-        default=None,
-        metavar="SECONDS",
-        help="true input delay when it differs from --delay (which the controller assumes); "
-        "a multiple of the 0.01 s physics step",
-    )
-    g.add_argument(
-        "--noise",
-        type=float,
-        nargs="+",
-        default=None,
-        metavar="STD",
-        help="white noise on what the vehicle reports, standard deviations: POS_M HEADING_DEG "
-        "[VEL_MPS YAWRATE_DEGPS]; scored on the truth",
-    )
-    g.add_argument("--seed", type=int, default=0, help="noise seed (same seed, same run)")
-    g.add_argument(
-        "--no-estimator",
-        action="store_true",
-        help="hand the controller the raw report instead of its state estimate (default preset)",
-    )
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -165,13 +66,11 @@ def _add_bench_soak_parser(bench: Any) -> None:
         "memory every --every seconds; prints the slope (MB/h), writes bench.json and bench.md.",
     )
     _add_out(b, "runs/bench-soak")
+    b.add_argument("--minutes", type=positive, default=60.0, help="length of the soak (default: %(default)s)")
     b.add_argument(
-        "--minutes", type=_positive, default=60.0, help="length of the soak (default: %(default)s)"
+        "--rate", type=positive, default=20.0, metavar="HZ", help="control rate (default: %(default)s)"
     )
-    b.add_argument(
-        "--rate", type=_positive, default=20.0, metavar="HZ", help="control rate (default: %(default)s)"
-    )
-    b.add_argument("--every", type=_positive, default=30.0, metavar="SECONDS", help="RSS sample interval")
+    b.add_argument("--every", type=positive, default=30.0, metavar="SECONDS", help="RSS sample interval")
     b.set_defaults(handler=_bench)
 
 
@@ -191,21 +90,21 @@ def _add_simulate_parser(sub: Any) -> None:
     p.add_argument("--scenario", choices=sorted(SCENARIOS), default="paper-circle")
     p.add_argument(
         "--delay",
-        type=_non_negative,
+        type=non_negative,
         default=None,
         metavar="SECONDS",
         help="input delay d (default: the scenario's, 2 s); a multiple of the 0.05 s control period",
     )
     p.add_argument(
         "--duration",
-        type=_positive,
+        type=positive,
         default=None,
         metavar="SECONDS",
         help="simulated time (default: the scenario's, 400 s)",
     )
     _add_out(p, "runs/simulate")
-    _add_plant_options(p)
-    _add_simulate_sensing_options(p)
+    add_plant_options(p)
+    add_simulate_sensing_options(p)
     p.set_defaults(handler=_simulate)
 
 
@@ -229,7 +128,7 @@ def _add_bench_control_parser(bench: Any) -> None:
     _add_out(b, "runs/bench-control")
     b.add_argument(
         "--duration",
-        type=_positive,
+        type=positive,
         default=None,
         metavar="SECONDS",
         help="simulated time per run (default: the scenario's, 400 s)",
@@ -251,7 +150,7 @@ def _add_bench_loop_parser(bench: Any) -> None:
     _add_out(b, "runs/bench-loop")
     b.add_argument(
         "--realtime-seconds",
-        type=_positive,
+        type=positive,
         default=15.0,
         metavar="SECONDS",
         help="length of each realtime run (default: %(default)s)",
@@ -302,7 +201,5 @@ def _add_bench_robustness_parser(bench: argparse._SubParsersAction) -> None:
         b.add_argument(flag, type=float, nargs="*", default=None, metavar="X", help=what)
     b.add_argument("--maps", nargs="*", default=None, metavar="MAP", help="delay_scale current noise")
     b.add_argument("--seeds", type=int, default=None, help="seeds per noisy cell (default 3; --quick 2)")
-    b.add_argument(
-        "--duration", type=_positive, default=None, metavar="SECONDS", help="per run (default 400)"
-    )
+    b.add_argument("--duration", type=positive, default=None, metavar="SECONDS", help="per run (default 400)")
     b.set_defaults(handler=_bench)

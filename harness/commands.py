@@ -16,6 +16,7 @@ from auv_npc.settings.output_paths import LATEST, ready_folder
 from auv_npc.shore.plot import plot_recording
 from auv_npc.sitl.dynamics import Environment, InfanteParams
 from auv_npc.sitl.sensor_noise import SensorNoise
+from auv_npc.sitl.settings import water
 from auv_npc.vehicles.profile import load_profile
 
 
@@ -97,6 +98,7 @@ def plant_from_args(args: argparse.Namespace) -> PlantOptions:
         profile=args.profile,
         actuators=args.actuators,
         thrust_scale=args.thrust_scale,
+        water=water(args.water, args.seed),
     )
 
 

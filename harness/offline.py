@@ -1,4 +1,4 @@
-"""The offline closed loop: controller + INFANTE model + a pure delay line, one process, full speed.
+"""The offline closed loop: controller + vehicle model + a pure delay line, one process, full speed.
 
 Each control period runs in the service's order: state -> `controller.command` -> send (into the delay
 line) -> `controller.learn` -> the plant moves on. The vehicle reports its state with optional white noise
@@ -17,13 +17,12 @@ from pathlib import Path as FsPath
 
 import numpy as np
 
-from auv_npc.geometry.frames import body_to_earth
+from auv_npc.harness.offline_vehicle import PlantOptions, Vehicle
 from auv_npc.harness.scenarios import Scenario
 from auv_npc.service.control.config import ControllerConfig
 from auv_npc.service.control.controller import Controller
-from auv_npc.service.control.geometry import unwrap_heading, wrap_angle
 from auv_npc.service.control.output import ControllerDiverged, ControlOutput
-from auv_npc.service.flight.command_channel import CommandChannel, command_channel
+from auv_npc.service.flight.command_channel import command_channel
 from auv_npc.service.report.metrics import is_diverged, metrics_window, summarise
 from auv_npc.service.report.trace import Trace
 from auv_npc.service.report.trace_file import write_trace
@@ -31,70 +30,9 @@ from auv_npc.sitl.dynamics import (
     EarthFrameModel,
     Environment,
     InfanteParams,
-    ground_velocity,
-    initial_state,
 )
-from auv_npc.sitl.integrator import PlanarIntegrator
-from auv_npc.sitl.sensor_noise import SensorNoise
-from auv_npc.vehicles.profile import VehicleProfile, load_profile
-from auv_npc.vehicles.thrust_chain import ThrustChain
 
 SIM_STEP_S = 0.01  # plant RK4 step (docs/controller.md: 0.01 s is ample)
-NEUTRAL = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class PlantOptions:
-    """How the simulated vehicle differs from the controller's assumptions (all off: the paper's plant)."""
-
-    param_scale: float = 1.0  # every mass and damping coefficient of INFANTE times this
-    env: Environment = field(default_factory=Environment)
-    plant_delay: float | None = None  # true input delay, s; None: the controller's d
-    noise: SensorNoise = field(default_factory=SensorNoise)
-    seed: int = 0
-    profile: str = "infante"  # the vehicle flown: its planar model (and its thrust chain, below)
-    actuators: str = "ideal"  # ardusub: MANUAL_CONTROL through the profile's ArduSub chain and T200s
-    thrust_scale: float = 1.0  # the plant's thrusters give this times the profile's thrust (ardusub)
-
-    def __post_init__(self) -> None:
-        if self.actuators not in ("ideal", "ardusub"):
-            raise ValueError(f"actuators must be ideal or ardusub, got {self.actuators!r}")
-        if not (isinstance(self.seed, int) and self.seed >= 0):
-            raise ValueError(f"noise seed must be a non-negative integer, got {self.seed}")
-        if not (self.param_scale > 0 and math.isfinite(self.param_scale)):
-            raise ValueError(f"parameter scale must be positive, got {self.param_scale}")
-
-    @property
-    def vehicle(self) -> VehicleProfile:
-        return load_profile(self.profile)
-
-    @property
-    def params(self) -> InfanteParams:
-        nominal = InfanteParams(**self.vehicle.planar_coefficients())
-        return nominal.scaled(self.param_scale) if self.param_scale != 1.0 else nominal
-
-    @property
-    def chain(self) -> ThrustChain | None:
-        if self.actuators == "ideal":
-            return None
-        chain = self.vehicle.thrust_chain()
-        if chain is None:
-            raise ValueError(f"profile {self.profile!r} has no [actuators] for --actuators ardusub")
-        return chain.weaker(self.thrust_scale) if self.thrust_scale != 1.0 else chain
-
-    def summary(self) -> dict[str, object]:
-        return {
-            "profile": self.profile,
-            "actuators": self.actuators,
-            "thrust_scale": self.thrust_scale,
-            "param_scale": self.param_scale,
-            "current": [self.env.current_north, self.env.current_east],
-            "thruster_lag_s": self.env.thruster_lag,
-            "thruster_limit": list(self.env.saturation) if self.env.saturation else None,
-            "plant_delay_s": self.plant_delay,
-            "noise": dataclasses.asdict(self.noise),
-            "seed": self.seed,
-        }
 
 
 @dataclass
@@ -163,55 +101,6 @@ def physics_steps(plant_delay: float, h: float) -> int:
     return round(steps)
 
 
-class _Vehicle:
-    """The simulated vehicle: true state, its delay line, and what it reports (with its sensors' noise).
-    With a thrust chain, each command goes out as the MANUAL_CONTROL `channel` makes of it and moves the
-    vehicle by what the chain's thrusters give for those sticks."""
-
-    def __init__(
-        self,
-        plant: PlantOptions,
-        params: InfanteParams,
-        start: tuple[float, float, float],
-        channel: CommandChannel | None = None,
-    ) -> None:
-        self.plant, self.params = plant, params
-        self._chain, self._channel = plant.chain, channel
-        self._physics = PlanarIntegrator(params, plant.env)
-        self.state = initial_state(*start)
-        self._rng = np.random.default_rng(plant.seed)
-        self._heading: float | None = None
-        self._measured_heading: float | None = None
-        self._sent: list[tuple[float, float, float]] = []
-
-    def report(
-        self,
-    ) -> tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]:
-        """(true pose, reported pose, reported body velocity over ground)."""
-        s, plant = self.state, self.plant
-        # Heading goes through the same wrap -> unwrap as at the MAVLink edge, so every run exercises it.
-        self._heading = unwrap_heading(self._heading, wrap_angle(s[2]))
-        truth = (s[0], s[1], self._heading)
-        nu = ground_velocity(plant.env, s)
-        if plant.noise.is_zero:
-            return truth, truth, nu
-        ned = body_to_earth(s[2], nu[0], nu[1], nu[2])
-        (x_m, y_m, psi_m), nu = plant.noise.measure(self._rng, s[0], s[1], s[2], ned[:2], nu[2])
-        self._measured_heading = unwrap_heading(self._measured_heading, wrap_angle(psi_m))
-        return truth, (x_m, y_m, self._measured_heading), nu
-
-    def advance(self, wrench: tuple[float, float, float], substeps: int, h: float, lag_steps: int) -> None:
-        """One control period of physics: each physics step applies the command sent plant-delay earlier."""
-        k = len(self._sent)
-        if self._chain is not None and self._channel is not None:
-            mc = self._channel.encode(wrench)
-            wrench = self._chain.wrench((mc.x, mc.y, mc.z, mc.r))[:3]
-        self._sent.append(wrench)
-        for i in range(substeps):
-            j = (k * substeps + i - lag_steps) // substeps
-            self.state = self._physics.step(self.state, self._sent[j] if j >= 0 else NEUTRAL, h)
-
-
 def simulate(
     label: str,
     config: ControllerConfig,
@@ -240,7 +129,7 @@ def simulate(
     actuator = channel.delivered if channel is not None else None
     controller = Controller(config, scenario.path, oracle=oracle, actuator=actuator)
     result = SimResult(label, config, scenario, duration, Trace(), None, None, 0.0, plant)
-    vehicle = _Vehicle(plant, true_params, scenario.start, channel)
+    vehicle = Vehicle(plant, true_params, scenario.start, ts, channel)
     steps = round(duration / ts)
     wall0 = time.perf_counter()
     for k in range(steps + 1):
@@ -248,7 +137,7 @@ def simulate(
         if is_diverged(vehicle.state[:3]):
             result.diverged_at, result.divergence_reason = t, "vehicle state non-finite or beyond 10 km"
             break
-        truth, eta, nu = vehicle.report()
+        truth, eta, nu = vehicle.report(t)
         t0 = time.perf_counter_ns()
         try:
             out = controller.command(t, eta, nu)

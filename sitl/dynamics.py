@@ -158,14 +158,12 @@ def initial_state(
     return (x, y, psi, u, v, r, 0.0, 0.0, 0.0)
 
 
-def ground_velocity(env: Environment, s: PlantState) -> Wrench:
-    """Body-frame velocity over ground (what a DVL-aided navigator reports): nu_r + R^T V_current."""
+def ground_velocity(env: Environment, s: PlantState, current: tuple[float, float] | None = None) -> Wrench:
+    """Body-frame velocity over ground (what a DVL-aided navigator reports): nu_r + R^T V_current, in the
+    environment's current or `current` (north, east) when given."""
+    cn, ce = (env.current_north, env.current_east) if current is None else current
     c, sn = math.cos(s[2]), math.sin(s[2])
-    return (
-        s[3] + c * env.current_north + sn * env.current_east,
-        s[4] - sn * env.current_north + c * env.current_east,
-        s[5],
-    )
+    return (s[3] + c * cn + sn * ce, s[4] - sn * cn + c * ce, s[5])
 
 
 def kinetic_energy(p: InfanteParams, s: PlantState) -> float:

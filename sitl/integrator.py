@@ -15,17 +15,20 @@ from collections.abc import Callable
 
 from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState, Wrench
 
-Stage = Callable[[float, float, float, float, float, float, float, float, float, float], PlantState]
+Stage = Callable[
+    [float, float, float, float, float, float, float, float, float, float, float, float], PlantState
+]
 
 
 def _stage(p: InfanteParams, env: Environment) -> Stage:
-    """`dynamics.derivative` for this plant: (psi, u, v, r, X_a, Y_a, N_a, command) -> the state's rate."""
+    """`dynamics.derivative` for this plant: (psi, u, v, r, X_a, Y_a, N_a, command, current) -> the
+    state's rate."""
     m11, m22, m33 = p.inertia
     coriolis_uv = m22 - m11
     big_u = p.u_ref
     x_u, x_uu, y_v, y_r, y_vv = p.x_u, p.x_uu, p.y_v, p.y_r, p.y_vv
     n_v, n_r, n_vv, n_rr = p.n_v, p.n_r, p.n_vv, p.n_rr
-    current_n, current_e, lag = env.current_north, env.current_east, env.thruster_lag
+    lag = env.thruster_lag
     k = 1.0 / lag if lag > 0.0 else 0.0
     cos, sin = math.cos, math.sin
 
@@ -40,6 +43,8 @@ def _stage(p: InfanteParams, env: Environment) -> Stage:
         cx: float,
         cy: float,
         cz: float,
+        current_n: float,
+        current_e: float,
     ) -> PlantState:
         c, sn = cos(psi), sin(psi)
         if lag > 0.0:
@@ -72,33 +77,38 @@ def _stage(p: InfanteParams, env: Environment) -> Stage:
 class PlanarIntegrator:
     """`rk4(p, env, s, command, h)` of `sitl.dynamics`, bit for bit, for one plant."""
 
-    __slots__ = ("_limits", "_rate")
+    __slots__ = ("_current", "_limits", "_rate")
 
     def __init__(self, p: InfanteParams, env: Environment) -> None:
         self._rate = _stage(p, env)
         self._limits = env.saturation
+        self._current = (env.current_north, env.current_east)
 
-    def step(self, s: PlantState, command: Wrench, h: float) -> PlantState:
-        """One RK4 step with the command held (after the thrusters' own saturation, `clip_wrench`)."""
+    def step(
+        self, s: PlantState, command: Wrench, h: float, current: tuple[float, float] | None = None
+    ) -> PlantState:
+        """One RK4 step with the command held (after the thrusters' own saturation, `clip_wrench`), in
+        the environment's current or, if given, `current` (north, east m/s) held over the step."""
+        cn, ce = self._current if current is None else current
         cx, cy, cz = command
         if self._limits is not None:
             lx, ly, lz = self._limits
             cx, cy, cz = min(max(cx, -lx), lx), min(max(cy, -ly), ly), min(max(cz, -lz), lz)
         rate = self._rate
         _, _, psi, u, v, r, xa, ya, na = s
-        k1 = rate(psi, u, v, r, xa, ya, na, cx, cy, cz)
+        k1 = rate(psi, u, v, r, xa, ya, na, cx, cy, cz, cn, ce)
         half = 0.5 * h
         k2 = rate(
             psi + half * k1[2], u + half * k1[3], v + half * k1[4], r + half * k1[5],
-            xa + half * k1[6], ya + half * k1[7], na + half * k1[8], cx, cy, cz,
+            xa + half * k1[6], ya + half * k1[7], na + half * k1[8], cx, cy, cz, cn, ce,
         )  # fmt: skip
         k3 = rate(
             psi + half * k2[2], u + half * k2[3], v + half * k2[4], r + half * k2[5],
-            xa + half * k2[6], ya + half * k2[7], na + half * k2[8], cx, cy, cz,
+            xa + half * k2[6], ya + half * k2[7], na + half * k2[8], cx, cy, cz, cn, ce,
         )  # fmt: skip
         k4 = rate(
             psi + h * k3[2], u + h * k3[3], v + h * k3[4], r + h * k3[5],
-            xa + h * k3[6], ya + h * k3[7], na + h * k3[8], cx, cy, cz,
+            xa + h * k3[6], ya + h * k3[7], na + h * k3[8], cx, cy, cz, cn, ce,
         )  # fmt: skip
         h6 = h / 6.0
         return (

@@ -76,10 +76,16 @@ def plant_from_profile(
 
 
 def step(
-    plant: SitlPlant, state: PlantState, heave: HeaveState, command: Command, h: float
+    plant: SitlPlant,
+    state: PlantState,
+    heave: HeaveState,
+    command: Command,
+    h: float,
+    current: tuple[float, float] | None = None,
 ) -> tuple[PlantState, HeaveState]:
-    """One RK4 step of both parts with the command held: the planar wrench and the heave force."""
-    planar = plant.planar.step(state, command[:3], h)  # type: ignore[arg-type]
+    """One RK4 step of both parts with the command held: the planar wrench and the heave force, in the
+    environment's current or `current` (north, east) when the water moves."""
+    planar = plant.planar.step(state, command[:3], h, current)  # type: ignore[arg-type]
     if heave[1] == 0.0 and heave[2] == 0.0 and command[3] == 0.0 and plant.heave.buoyancy_offset == 0.0:
         return planar, heave  # at rest with no force on it, it stays: exactly what the step would give
     return planar, rk4_heave(plant.heave, heave, command[3], h)

@@ -48,6 +48,7 @@ from auv_npc.sitl.run_report import sitl_report
 from auv_npc.sitl.sensor_noise import SensorNoise
 from auv_npc.sitl.settings import SitlConfig
 from auv_npc.sitl.streams import MISSION_CURRENT, STATE_BUNDLE, Streams
+from auv_npc.sitl.water import WaterSchedule
 
 log = logging.getLogger("auv_npc.sitl")
 
@@ -66,10 +67,8 @@ class SitlServer:
             if not self.sub.set_param(name, value):
                 known = ", ".join(sorted(self.sub.params))
                 raise ValueError(f"unknown vehicle parameter {name!r}; known: {known}")
-        for (
-            pname,
-            attr,
-        ) in LINK_PARAMS.items():  # command-line link options win over defaults, params over both
+        # command-line link options win over defaults, params over both
+        for pname, attr in LINK_PARAMS.items():
             if pname not in config.params:
                 self.sub.params[pname] = getattr(config.link, attr)
         self._rng = random.Random(config.seed)
@@ -79,12 +78,13 @@ class SitlServer:
         self.streams = Streams(PHYSICS_STEP_S)
         self.vehicle = config.plant.vehicle()
         self.plant = config.plant.plant()
-        if self.plant.chain is not None and "JS_GAIN_DEFAULT" not in config.params:
-            self.sub.set_param("JS_GAIN_DEFAULT", self.plant.chain.pilot_gain)  # the profile's vehicle
+        if self.plant.chain is not None and "JS_GAIN_DEFAULT" not in config.params:  # as the profile says
+            self.sub.set_param("JS_GAIN_DEFAULT", self.plant.chain.pilot_gain)
         self.gcs = GroundStationHandler(self.sub, self.streams, self.vehicle.manual_control, self.plant.chain)
         key = load_key(config.signing_key_file) if config.signing_key_file is not None else None
         self.codec = Codec(self.sub.sysid, VEHICLE_COMPID, key, clock=time.time)
         self.transport = Transport(parse_connection(config.mavlink), self.codec)
+        self.water = WaterSchedule(self.plant.env, config.plant.water_model(config.seed))
         self.faults = FaultPlan(tuple(parse_injection(i) for i in config.inject))
         self.noise = SensorNoise.from_values(config.plant.noise) if config.plant.noise else SensorNoise()
         self._noise_rng = np.random.default_rng(config.seed)  # the offline loop's noise stream, seed for seed
@@ -133,7 +133,7 @@ class SitlServer:
         if msg_id == MISSION_CURRENT:
             return [self.current_item.report(self.missions.count)]
         return reports.stream_message(
-            msg_id, self.t, self.state, self.heave, self.plant.env, self.config, self.sub
+            msg_id, self.t, self.state, self.heave, self.plant.env, self.config, self.sub, self.water.current
         )
 
     def emit_streams(self) -> None:
@@ -264,7 +264,8 @@ class SitlServer:
         if self.sub.check_failsafe(self.t):
             self._stop_thrust()
         command = self.uplink.advance(self.t) if self.sub.armed else REST
-        self.state, self.heave = step(self.plant, self.state, self.heave, command, PHYSICS_STEP_S)
+        current = self.water.advance(self.t)
+        self.state, self.heave = step(self.plant, self.state, self.heave, command, PHYSICS_STEP_S, current)
         self.t = round(self.t + PHYSICS_STEP_S, 9)
 
     def done(self) -> bool:

@@ -11,6 +11,7 @@ from auv_npc.protocol.connection import connection_problem
 from auv_npc.settings.fields import finite, non_negative, positive, setting, validate
 from auv_npc.sitl.link import LinkConfig
 from auv_npc.sitl.plant import SitlPlant, plant_from_profile
+from auv_npc.sitl.water import Water
 from auv_npc.vehicles.profile import VehicleProfile, load_profile, profile_problem
 
 
@@ -30,6 +31,28 @@ def _noise_problem(values: tuple[float, ...]) -> str | None:
     if len(values) not in (0, 2, 4):
         return "takes 2 (position m, heading deg) or 4 (and velocity m/s, yaw rate deg/s) values"
     return None if all(v >= 0 and math.isfinite(v) for v in values) else "standard deviations must be >= 0"
+
+
+def _water_problem(values: tuple[float, ...]) -> str | None:
+    if values and not 2 <= len(values) <= 5:
+        return "takes 2 to 5 numbers: speed m/s, towards deg, turn deg/s, gust m/s, gust time s"
+    try:
+        water(values, 0)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def water(values: tuple[float, ...] | list[float] | None, seed: int) -> Water:
+    """SPEED TOWARDS [TURN [GUST [GUST_TIME]]] as a Water (none: still water); ValueError when bad."""
+    if not values:
+        return Water()
+    if not 2 <= len(values) <= 5:
+        raise ValueError(
+            f"--water takes 2 to 5 numbers (speed, towards, turn, gust, gust time), got {len(values)}"
+        )
+    names = ("speed", "towards", "turn_rate", "gust", "gust_time")
+    return Water(**dict(zip(names, values, strict=False)), seed=seed)
 
 
 def _injection_problem(value: object) -> str | None:
@@ -70,6 +93,14 @@ class PlantSettings:
         "(ardusub where the profile has [actuators], else ideal)",
         choices=("profile", "ardusub", "ideal"),
     )
+    water: tuple[float, ...] = setting(
+        (),
+        "a current that changes, added to --current: SPEED_MPS TOWARDS_DEG [TURN_DEG_PER_S [GUST_MPS "
+        "[GUST_TIME_S]]], seeded by --seed (e.g. 0.15 0 0.225 0.05 10: turns 90 deg in 400 s)",
+        check=_water_problem,
+        metavar="X",
+        together=True,
+    )
     thrust_scale: float = setting(
         1.0,
         "with the ardusub actuators: the thrusters give K times the profile's thrust (a sagging battery, "
@@ -97,6 +128,9 @@ class PlantSettings:
 
     def vehicle(self) -> VehicleProfile:
         return load_profile(self.profile)
+
+    def water_model(self, seed: int) -> Water:
+        return water(self.water, seed)
 
     def plant(self) -> SitlPlant:
         vehicle = self.vehicle()
