@@ -111,6 +111,14 @@ def add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
         help="white noise on what the vehicle reports, standard deviations: POS_M HEADING_DEG "
         "[VEL_MPS YAWRATE_DEGPS]; scored on the truth",
     )
+    g.add_argument(
+        "--navigation",
+        choices=("ideal", "dvl", "dvl-usbl"),
+        default="ideal",
+        help="what the vehicle's estimator reports: the truth; dead reckoning on a DVL (5 Hz, 0.02 m/s) and "
+        "a compass (3 deg bias); or that corrected by USBL fixes (1 Hz, 0.5 s late, 0.3 m, 2 %% outliers); "
+        "sitl/navigation.py",
+    )
     g.add_argument("--seed", type=int, default=0, help="noise seed (same seed, same run)")
     g.add_argument(
         "--no-estimator",

@@ -15,6 +15,7 @@ from auv_npc.service.flight.pilot import controller_config
 from auv_npc.settings.output_paths import LATEST, ready_folder
 from auv_npc.shore.plot import plot_recording
 from auv_npc.sitl.dynamics import Environment, InfanteParams
+from auv_npc.sitl.navigation import NavigationSensors
 from auv_npc.sitl.sensor_noise import SensorNoise
 from auv_npc.sitl.settings import water
 from auv_npc.vehicles.profile import load_profile
@@ -99,6 +100,7 @@ def plant_from_args(args: argparse.Namespace) -> PlantOptions:
         actuators=args.actuators,
         thrust_scale=args.thrust_scale,
         water=water(args.water, args.seed),
+        navigation=NavigationSensors(kind=args.navigation, seed=args.seed),
     )
 
 

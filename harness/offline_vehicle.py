@@ -17,6 +17,7 @@ from auv_npc.service.control.geometry import unwrap_heading, wrap_angle
 from auv_npc.service.flight.command_channel import CommandChannel
 from auv_npc.sitl.dynamics import Environment, InfanteParams, ground_velocity, initial_state
 from auv_npc.sitl.integrator import PlanarIntegrator
+from auv_npc.sitl.navigation import NavigationSensors, Navigator
 from auv_npc.sitl.sensor_noise import SensorNoise
 from auv_npc.sitl.water import Water, WaterClock
 from auv_npc.vehicles.profile import VehicleProfile, load_profile
@@ -37,7 +38,10 @@ class PlantOptions:
     profile: str = "infante"  # the vehicle flown: its planar model (and its thrust chain, below)
     actuators: str = "ideal"  # ardusub: MANUAL_CONTROL through the profile's ArduSub chain and T200s
     thrust_scale: float = 1.0  # the plant's thrusters give this times the profile's thrust (ardusub)
-    water: Water = field(default_factory=Water)  # a turning, gusting current on top of env's constant one
+    water: Water = field(default_factory=Water)
+    navigation: NavigationSensors = field(
+        default_factory=NavigationSensors
+    )  # what the autopilot reports  # a turning, gusting current on top of env's constant one
 
     def __post_init__(self) -> None:
         if self.actuators not in ("ideal", "ardusub"):
@@ -71,6 +75,7 @@ class PlantOptions:
             "actuators": self.actuators,
             "thrust_scale": self.thrust_scale,
             "water": dataclasses.asdict(self.water),
+            "navigation": dataclasses.asdict(self.navigation),
             "param_scale": self.param_scale,
             "current": [self.env.current_north, self.env.current_east],
             "thruster_lag_s": self.env.thruster_lag,
@@ -103,6 +108,8 @@ class Vehicle:
         self._measured_heading: float | None = None
         self._sent: list[tuple[float, float, float]] = []
         self._water = None if plant.water.is_still else WaterClock(plant.water, period)
+        ideal = plant.navigation.kind == "ideal"
+        self.navigator = None if ideal else Navigator(plant.navigation, start)
         self._current: tuple[float, float] | None = None  # this period's, when the water moves
 
     def report(
@@ -117,6 +124,10 @@ class Vehicle:
         self._heading = unwrap_heading(self._heading, wrap_angle(s[2]))
         truth = (s[0], s[1], self._heading)
         nu = ground_velocity(plant.env, s, self._current)
+        if self.navigator is not None:
+            (x_m, y_m, psi_m), nu = self.navigator.update(t, (s[0], s[1], s[2]), nu)
+            self._measured_heading = unwrap_heading(self._measured_heading, wrap_angle(psi_m))
+            return truth, (x_m, y_m, self._measured_heading), nu
         if plant.noise.is_zero:
             return truth, truth, nu
         ned = body_to_earth(s[2], nu[0], nu[1], nu[2])

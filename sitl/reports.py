@@ -124,10 +124,15 @@ def stream_message(
     config: SitlConfig,
     sub: SubState,
     current: tuple[float, float] | None = None,
+    navigated: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None,
 ) -> list[Message]:
-    """The stream message `msg_id` of the current simulated state (in `current` when the water moves)."""
-    pose = (state[0], state[1], state[2])
-    velocity = ground_velocity(env, state, current)
+    """The stream message `msg_id` of the current simulated state (in `current` when the water moves), or
+    of the autopilot's estimate of it (`navigated`: pose and body velocity, sitl/navigation.py)."""
+    if navigated is not None:
+        pose, velocity = navigated
+    else:
+        pose = (state[0], state[1], state[2])
+        velocity = ground_velocity(env, state, current)
     vn, ve, _ = body_to_earth(pose[2], velocity[0], velocity[1], 0.0)
     depth, heave_rate = heave[0], heave[1]
     if msg_id == ATTITUDE:

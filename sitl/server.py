@@ -32,23 +32,24 @@ from auv_npc.protocol.messages import (
 from auv_npc.protocol.signing import load_key
 from auv_npc.protocol.transport import Transport
 from auv_npc.sitl import reports
-from auv_npc.sitl.ardusub import SubState
+from auv_npc.sitl.boot import boot_vehicle
 from auv_npc.sitl.clocks import PHYSICS_STEP_S, WaitWatch, run_lockstep, run_realtime
-from auv_npc.sitl.dynamics import PlantState, initial_state
+from auv_npc.sitl.dynamics import PlantState, ground_velocity, initial_state
 from auv_npc.sitl.faults import FaultPlan, parse_injection
 from auv_npc.sitl.gcs import GroundStationHandler
 from auv_npc.sitl.heave import HeaveState, heave_state
 from auv_npc.sitl.home import Home, answer_command
-from auv_npc.sitl.link import LINK_PARAMS, Downlink, Uplink, link_from_params
+from auv_npc.sitl.link import Downlink, Uplink, link_from_params
 from auv_npc.sitl.mission_current import CurrentItem
 from auv_npc.sitl.mission_store import MissionStore
+from auv_npc.sitl.navigation import NavigationSchedule
 from auv_npc.sitl.operator import ModeLog, ScriptedOperator
 from auv_npc.sitl.plant import step
 from auv_npc.sitl.run_report import sitl_report
 from auv_npc.sitl.sensor_noise import SensorNoise
 from auv_npc.sitl.settings import SitlConfig
 from auv_npc.sitl.streams import MISSION_CURRENT, STATE_BUNDLE, Streams
-from auv_npc.sitl.water import WaterSchedule
+from auv_npc.sitl.water import WATER_PERIOD_S, WaterSchedule
 
 log = logging.getLogger("auv_npc.sitl")
 
@@ -59,32 +60,22 @@ SEVERITY_WARNING = 4
 class SitlServer:
     def __init__(self, config: SitlConfig) -> None:
         self.config = config
-        self.sub = SubState()
-        frame = config.plant.vehicle().frame_config
-        if frame is not None:  # the profile's frame; --param FRAME_CONFIG=N plays another
-            self.sub.set_param("FRAME_CONFIG", frame)
-        for name, value in config.params.items():
-            if not self.sub.set_param(name, value):
-                known = ", ".join(sorted(self.sub.params))
-                raise ValueError(f"unknown vehicle parameter {name!r}; known: {known}")
-        # command-line link options win over defaults, params over both
-        for pname, attr in LINK_PARAMS.items():
-            if pname not in config.params:
-                self.sub.params[pname] = getattr(config.link, attr)
+        self.plant = config.plant.plant()
+        self.sub = boot_vehicle(config, self.plant.chain)
         self._rng = random.Random(config.seed)
         self.downlink = Downlink(config.link, self._rng)
         self.uplink = Uplink(config.link, self._rng)
         self._apply_link_params()
         self.streams = Streams(PHYSICS_STEP_S)
         self.vehicle = config.plant.vehicle()
-        self.plant = config.plant.plant()
-        if self.plant.chain is not None and "JS_GAIN_DEFAULT" not in config.params:  # as the profile says
-            self.sub.set_param("JS_GAIN_DEFAULT", self.plant.chain.pilot_gain)
         self.gcs = GroundStationHandler(self.sub, self.streams, self.vehicle.manual_control, self.plant.chain)
         key = load_key(config.signing_key_file) if config.signing_key_file is not None else None
         self.codec = Codec(self.sub.sysid, VEHICLE_COMPID, key, clock=time.time)
         self.transport = Transport(parse_connection(config.mavlink), self.codec)
         self.water = WaterSchedule(self.plant.env, config.plant.water_model(config.seed))
+        self.navigation = NavigationSchedule(
+            config.plant.navigation_model(config.seed), config.start, WATER_PERIOD_S
+        )
         self.faults = FaultPlan(tuple(parse_injection(i) for i in config.inject))
         self.noise = SensorNoise.from_values(config.plant.noise) if config.plant.noise else SensorNoise()
         self._noise_rng = np.random.default_rng(config.seed)  # the offline loop's noise stream, seed for seed
@@ -132,9 +123,9 @@ class SitlServer:
     def _message(self, msg_id: int) -> list[Message]:
         if msg_id == MISSION_CURRENT:
             return [self.current_item.report(self.missions.count)]
-        return reports.stream_message(
-            msg_id, self.t, self.state, self.heave, self.plant.env, self.config, self.sub, self.water.current
-        )
+        now = (self.t, self.state, self.heave, self.plant.env)
+        seen = {"current": self.water.current, "navigated": self.navigation.reported}
+        return reports.stream_message(msg_id, *now, self.config, self.sub, **seen)
 
     def emit_streams(self) -> None:
         due = self.streams.due(self.t)
@@ -265,6 +256,7 @@ class SitlServer:
             self._stop_thrust()
         command = self.uplink.advance(self.t) if self.sub.armed else REST
         current = self.water.advance(self.t)
+        self.navigation.advance(self.t, self.state[:3], ground_velocity(self.plant.env, self.state, current))
         self.state, self.heave = step(self.plant, self.state, self.heave, command, PHYSICS_STEP_S, current)
         self.t = round(self.t + PHYSICS_STEP_S, 9)
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from auv_npc.protocol.connection import connection_problem
 from auv_npc.settings.fields import finite, non_negative, positive, setting, validate
 from auv_npc.sitl.link import LinkConfig
+from auv_npc.sitl.navigation import NavigationSensors
 from auv_npc.sitl.plant import SitlPlant, plant_from_profile
 from auv_npc.sitl.water import Water
 from auv_npc.vehicles.profile import VehicleProfile, load_profile, profile_problem
@@ -101,6 +102,12 @@ class PlantSettings:
         metavar="X",
         together=True,
     )
+    navigation: str = setting(
+        "ideal",
+        "what the autopilot's estimator reports: the truth, dead reckoning on a DVL and a biased compass "
+        "(dvl), or that corrected by late, noisy USBL fixes with outliers (dvl-usbl); sitl/navigation.py",
+        choices=("ideal", "dvl", "dvl-usbl"),
+    )
     thrust_scale: float = setting(
         1.0,
         "with the ardusub actuators: the thrusters give K times the profile's thrust (a sagging battery, "
@@ -131,6 +138,9 @@ class PlantSettings:
 
     def water_model(self, seed: int) -> Water:
         return water(self.water, seed)
+
+    def navigation_model(self, seed: int) -> NavigationSensors:
+        return NavigationSensors(kind=self.navigation, seed=seed)
 
     def plant(self) -> SitlPlant:
         vehicle = self.vehicle()
