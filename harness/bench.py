@@ -58,6 +58,10 @@ def run_bench(args: argparse.Namespace) -> int:
         from auv_npc.harness.bench_soak import run_bench_soak
 
         return run_bench_soak(args)
+    if args.bench == "manoeuvre":
+        from auv_npc.harness.bench_manoeuvre import run_bench_manoeuvre
+
+        return run_bench_manoeuvre(args)
     if args.bench == "loop":
         from auv_npc.harness.bench_loop import run_bench_loop
 

@@ -56,6 +56,15 @@ def add_parsers(sub: Any) -> None:
     _add_bench_telemetry_parser(bench)
     _add_bench_robustness_parser(bench)
     _add_bench_soak_parser(bench)
+    b = bench.add_parser(
+        "manoeuvre",
+        help="a lawnmower's legs and turns on bluerov2-heavy, scored over its transients: default-linear "
+        "against default, on ideal actuators, the ArduSub chain, moving water and dvl-usbl navigation",
+        description="Flies the lawnmower offline for each plant x delay x preset and writes the RMS and max "
+        "position error after the first leg, in the turns and on the straights: bench.json and bench.md.",
+    )
+    _add_out(b, "runs/bench-manoeuvre")
+    b.set_defaults(handler=_bench)
 
 
 def _add_bench_soak_parser(bench: Any) -> None:
