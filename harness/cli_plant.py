@@ -125,3 +125,9 @@ def add_simulate_sensing_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="hand the controller the raw report instead of its state estimate (default preset)",
     )
+    g.add_argument(
+        "--no-fix-fusion",
+        action="store_true",
+        help="with --navigation dvl-usbl: fly on the autopilot's position instead of fusing its raw fixes "
+        "(service/estimation/fix_fusion.py), to see what the fusion buys",
+    )

@@ -65,6 +65,7 @@ def run_offline(
     show_progress: bool = True,
     plant: PlantOptions | None = None,
     estimator: bool = True,
+    fuse_fixes: bool | None = None,
 ) -> SimResult:
     sc = scenario(scenario_name)
     vehicle = plant.profile if plant is not None else "infante"
@@ -78,6 +79,7 @@ def run_offline(
         env=env,
         progress=_progress(label) if show_progress else None,  # type: ignore[arg-type]
         plant=plant,
+        fuse_fixes=fuse_fixes,
     )
 
 
@@ -108,7 +110,13 @@ def run_simulate(args: argparse.Namespace) -> int:
     plant = plant_from_args(args)
     out = ready_folder(Path(args.out))
     result = run_offline(
-        args.preset, args.delay, args.duration, args.scenario, plant=plant, estimator=not args.no_estimator
+        args.preset,
+        args.delay,
+        args.duration,
+        args.scenario,
+        plant=plant,
+        estimator=not args.no_estimator,
+        fuse_fixes=False if args.no_fix_fusion else None,
     )
     metrics = write_outputs(result, out)
     print(file=sys.stderr)

@@ -110,12 +110,18 @@ def simulate(
     env: Environment | None = None,
     progress: Callable[[float], None] | None = None,
     plant: PlantOptions | None = None,
+    fuse_fixes: bool | None = None,
 ) -> SimResult:
-    """Fly the scenario; stop early at a detected divergence (non-finite, > 10 km, or controller blow-up)."""
+    """Fly the scenario; stop early at a detected divergence (non-finite, > 10 km, or controller blow-up).
+
+    `fuse_fixes`: the service's fusion of the USBL's raw fixes; None: as the service, where the vehicle
+    reports fixes (navigation dvl-usbl)."""
     plant = plant or PlantOptions()
     if env is not None:
         plant = dataclasses.replace(plant, env=env)
     true_params = params if params is not None else plant.params
+    if fuse_fixes is None:
+        fuse_fixes = plant.navigation.kind == "dvl-usbl"
     duration = scenario.duration if duration is None else duration
     if not (duration > 0 and math.isfinite(duration)):
         raise ValueError(f"duration must be positive, got {duration}")
@@ -138,6 +144,8 @@ def simulate(
             result.diverged_at, result.divergence_reason = t, "vehicle state non-finite or beyond 10 km"
             break
         truth, eta, nu = vehicle.report(t)
+        if fuse_fixes:
+            eta = vehicle.fused(t, eta, nu)
         t0 = time.perf_counter_ns()
         try:
             out = controller.command(t, eta, nu)

@@ -14,6 +14,7 @@ import numpy as np
 
 from auv_npc.geometry.frames import body_to_earth
 from auv_npc.service.control.geometry import unwrap_heading, wrap_angle
+from auv_npc.service.estimation.fix_fusion import FixFusion, FixFusionConfig
 from auv_npc.service.flight.command_channel import CommandChannel
 from auv_npc.sitl.dynamics import Environment, InfanteParams, ground_velocity, initial_state
 from auv_npc.sitl.integrator import PlanarIntegrator
@@ -110,6 +111,7 @@ class Vehicle:
         self._water = None if plant.water.is_still else WaterClock(plant.water, period)
         ideal = plant.navigation.kind == "ideal"
         self.navigator = None if ideal else Navigator(plant.navigation, start)
+        self._fusion = FixFusion(FixFusionConfig(), start[0], start[1])
         self._current: tuple[float, float] | None = None  # this period's, when the water moves
 
     def report(
@@ -134,6 +136,17 @@ class Vehicle:
         (x_m, y_m, psi_m), nu = plant.noise.measure(self._rng, s[0], s[1], s[2], ned[:2], nu[2])
         self._measured_heading = unwrap_heading(self._measured_heading, wrap_angle(psi_m))
         return truth, (x_m, y_m, self._measured_heading), nu
+
+    def fused(
+        self, t: float, eta: tuple[float, float, float], nu: tuple[float, float, float]
+    ) -> tuple[float, float, float]:
+        """What the service's fix fusion makes of the DVL, the compass and the raw fixes that arrived."""
+        pose = self._fusion.update(t, eta[2], (nu[0], nu[1]))
+        if self.navigator is not None and self.navigator.arrived:
+            for arrival, north, east in self.navigator.arrived:
+                self._fusion.fix(arrival, north, east)
+            pose = self._fusion.update(t, eta[2], (nu[0], nu[1]))
+        return pose
 
     def advance(self, wrench: tuple[float, float, float], substeps: int, h: float, lag_steps: int) -> None:
         """One control period of physics: each physics step applies the command sent plant-delay earlier."""

@@ -96,6 +96,23 @@ class GlobalPositionInt(Message):
 
 
 @dataclass(frozen=True, slots=True)
+class GpsRawInt(Message):
+    """The autopilot's last position fix (from a USBL fed to it as GPS_INPUT, on an ROV)."""
+
+    NAME: ClassVar[str] = "GPS_RAW_INT"
+    time_usec: int
+    fix_type: int  # GPS_FIX_TYPE: 0-1 none, 2 2D, 3 3D
+    lat: int  # degE7
+    lon: int
+    alt: int  # mm
+    eph: int = 65535  # HDOP x 100, unknown
+    epv: int = 65535
+    vel: int = 65535
+    cog: int = 65535
+    satellites_visible: int = 255
+
+
+@dataclass(frozen=True, slots=True)
 class VfrHud(Message):
     NAME: ClassVar[str] = "VFR_HUD"
     airspeed: float

@@ -11,13 +11,14 @@ import time
 
 from auv_npc.protocol.command import neutral
 from auv_npc.protocol.command_sender import CommandResult
-from auv_npc.protocol.ids import MAV_TYPE_ONBOARD_CONTROLLER
+from auv_npc.protocol.ids import GPS_FIX_TYPE_3D, MAV_TYPE_ONBOARD_CONTROLLER
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
     CommandLong,
     EkfStatusReport,
     GpsGlobalOrigin,
+    GpsRawInt,
     Heartbeat,
     LocalPositionNed,
     ManualControl,
@@ -44,6 +45,7 @@ from auv_npc.service.actions import (
 )
 from auv_npc.service.flight.pilot import Flight
 from auv_npc.service.link.vehicle_link import FromOther
+from auv_npc.service.mission.navigation import GeoOrigin, local_north_east
 from auv_npc.service.supervisor.engagement import statustext
 from auv_npc.service.supervisor.operator_commands import operator_command
 
@@ -112,10 +114,23 @@ class Dispatch:
             self.sup.preflight.ekf(msg.flags)
         elif isinstance(msg, GpsGlobalOrigin):
             self.sup.preflight.origin(msg.latitude / 1e7, msg.longitude / 1e7)
+        elif isinstance(msg, GpsRawInt):
+            self._usbl_fix(msg)
         if isinstance(msg, LocalPositionNed):  # after any answer: the preflight times the streams
             self.sup.preflight.position(now, msg.time_boot_ms / 1000.0)
         elif isinstance(msg, Attitude):
             self.sup.preflight.attitude(now)
+
+    def _usbl_fix(self, msg: GpsRawInt) -> None:
+        """A position fix (a USBL's, fed to the autopilot as GPS) about the vehicle's origin, to the pilot."""
+        origin = self.sup.preflight.obs.origin
+        if msg.fix_type < GPS_FIX_TYPE_3D or origin is None:
+            return
+        north, east = local_north_east(msg.lat / 1e7, msg.lon / 1e7, GeoOrigin(*origin))
+        if self.pilot.fixes.add(msg.time_usec, north, east) and self.pilot.fixes.received == 1:
+            self.events.emit(
+                "info", "usbl_fixes", "position fixes from the vehicle: fusing them (fix_fusion)"
+            )
 
     def _from_other(self, other: FromOther, now: float) -> None:
         """Another sender on the link: an operator's command, or another controller."""

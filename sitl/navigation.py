@@ -78,6 +78,7 @@ class Navigator:
         self._pending: deque[tuple[float, float, float]] = deque()  # arrival t, fix north, east
         self.fixes_used = self.fixes_refused = self.dvl_dropped = 0
         self._refused_in_a_row = 0
+        self.arrived: list[tuple[float, float, float]] = []  # the raw fixes that arrived at the last update
 
     def update(self, t: float, truth: Pose, velocity: Body) -> tuple[Pose, Body]:
         """(reported pose, reported body velocity) at t; truth and velocity over ground are the plant's."""
@@ -117,8 +118,10 @@ class Navigator:
             scale = s.usbl_outlier_size if rng.random() < s.usbl_outlier else s.usbl_noise
             fix = (truth[0] + rng.gauss(0.0, scale), truth[1] + rng.gauss(0.0, scale))
             self._pending.append((t + s.usbl_latency, fix[0], fix[1]))
+        self.arrived = []
         while self._pending and self._pending[0][0] <= t + 1e-9:
             arrival, north, east = self._pending.popleft()
+            self.arrived.append((arrival, north, east))
             self._correct(arrival - s.usbl_latency, north, east)
 
     def _correct(self, measured_at: float, north: float, east: float) -> None:
@@ -146,10 +149,13 @@ class NavigationSchedule:
         self._navigator = None if sensors.kind == "ideal" else Navigator(sensors, start)
         self._period, self._next = period, 0.0
         self.reported: tuple[Pose, Body] | None = None  # None: the truth is reported
+        self.last_fix: tuple[float, float, float] | None = None  # arrival t, north, east: GPS_RAW_INT's
 
     def advance(self, t: float, truth: Pose, velocity: Body) -> None:
         if self._navigator is not None and t >= self._next - 1e-9:
             self.reported = self._navigator.update(t, truth, velocity)
+            if self._navigator.arrived:
+                self.last_fix = self._navigator.arrived[-1]
             self._next = round(self._next + self._period, 9)
 
     @property

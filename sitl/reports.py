@@ -19,6 +19,7 @@ from auv_npc.protocol.ids import (
     EKF_PRED_POS_HORIZ_REL,
     EKF_VELOCITY_HORIZ,
     EKF_VELOCITY_VERT,
+    GPS_FIX_TYPE_3D,
     MAV_AUTOPILOT_ARDUPILOTMEGA,
     MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
     MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
@@ -31,6 +32,7 @@ from auv_npc.protocol.ids import (
 from auv_npc.protocol.messages import (
     EkfStatusReport,
     GlobalPositionInt,
+    GpsRawInt,
     Heartbeat,
     Message,
     SysStatus,
@@ -45,6 +47,7 @@ from auv_npc.sitl.streams import (
     ATTITUDE,
     EKF_STATUS_REPORT,
     GLOBAL_POSITION_INT,
+    GPS_RAW_INT,
     LOCAL_POSITION_NED,
     SYS_STATUS,
     VFR_HUD,
@@ -107,6 +110,17 @@ def global_position(
     )
 
 
+def gps_raw(fix: tuple[float, float, float] | None, home: tuple[float, float]) -> GpsRawInt:
+    """The last USBL fix as ArduSub reports what GPS_INPUT gave it: stamped when it arrived (boot time);
+    no fix yet (or no USBL): fix type 0."""
+    if fix is None:
+        return GpsRawInt(0, 0, 0, 0, 0)
+    import pymap3d
+
+    lat, lon, _ = pymap3d.ned2geodetic(fix[1], fix[2], 0.0, home[0], home[1], 0.0)
+    return GpsRawInt(round(fix[0] * 1e6), GPS_FIX_TYPE_3D, round(lat * 1e7), round(lon * 1e7), 0, eph=30)
+
+
 def vfr_hud(pose: tuple[float, float, float], depth: float, vn: float, ve: float) -> VfrHud:
     return VfrHud(0.0, math.hypot(vn, ve), round(math.degrees(pose[2]) % 360.0), 0, -depth, 0.0)
 
@@ -125,6 +139,7 @@ def stream_message(
     sub: SubState,
     current: tuple[float, float] | None = None,
     navigated: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None,
+    fix: tuple[float, float, float] | None = None,
 ) -> list[Message]:
     """The stream message `msg_id` of the current simulated state (in `current` when the water moves), or
     of the autopilot's estimate of it (`navigated`: pose and body velocity, sitl/navigation.py)."""
@@ -144,6 +159,8 @@ def stream_message(
         return [EkfStatusReport(EKF_WITH_POSITION if config.has_position else EKF_WITHOUT_POSITION)]
     if msg_id == GLOBAL_POSITION_INT:
         return [global_position(t, pose, depth, vn, ve, config.home)]
+    if msg_id == GPS_RAW_INT:
+        return [gps_raw(fix, config.home)]
     if msg_id == VFR_HUD:
         return [vfr_hud(pose, depth, vn, ve)]
     if msg_id == SYS_STATUS:

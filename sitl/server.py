@@ -124,7 +124,11 @@ class SitlServer:
         if msg_id == MISSION_CURRENT:
             return [self.current_item.report(self.missions.count)]
         now = (self.t, self.state, self.heave, self.plant.env)
-        seen = {"current": self.water.current, "navigated": self.navigation.reported}
+        seen = {
+            "current": self.water.current,
+            "navigated": self.navigation.reported,
+            "fix": self.navigation.last_fix,
+        }
         return reports.stream_message(msg_id, *now, self.config, self.sub, **seen)
 
     def emit_streams(self) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 HEARTBEAT, SYS_STATUS, ATTITUDE, LOCAL_POSITION_NED, GLOBAL_POSITION_INT, VFR_HUD = 0, 1, 30, 32, 33, 74
-MISSION_CURRENT, EKF_STATUS_REPORT = 42, 193
+MISSION_CURRENT, EKF_STATUS_REPORT, GPS_RAW_INT = 42, 193, 24
 STREAMABLE = frozenset(
     {
         HEARTBEAT,
@@ -17,13 +17,15 @@ STREAMABLE = frozenset(
         VFR_HUD,
         MISSION_CURRENT,
         EKF_STATUS_REPORT,
+        GPS_RAW_INT,
     }
 )
 STATE_BUNDLE = frozenset({ATTITUDE, LOCAL_POSITION_NED})  # a state the peer answers
 # REQUEST_DATA_STREAM groups (MAVProxy and older ground stations) -> the messages they carry
 ALL_STREAMS = 0
 DATA_STREAM_GROUPS = {
-    2: (SYS_STATUS, MISSION_CURRENT),  # EXTENDED_STATUS (ArduPilot's MSG_CURRENT_WAYPOINT is in it)
+    # EXTENDED_STATUS (ArduPilot's MSG_CURRENT_WAYPOINT and MSG_GPS_RAW are in it)
+    2: (SYS_STATUS, MISSION_CURRENT, GPS_RAW_INT),
     6: (LOCAL_POSITION_NED, GLOBAL_POSITION_INT),  # POSITION
     10: (ATTITUDE,),  # EXTRA1
     11: (VFR_HUD,),  # EXTRA2

@@ -20,8 +20,10 @@ from auv_npc.service.control.config import ControllerConfig, Damping, preset
 from auv_npc.service.control.controller import Controller
 from auv_npc.service.control.output import ControllerDiverged, ControllerInputError, ControlOutput
 from auv_npc.service.control.reference import CONTROL_PERIOD_S
+from auv_npc.service.estimation.fix_fusion import FixFusionConfig
 from auv_npc.service.flight.command_channel import command_channel
 from auv_npc.service.flight.depth_hold import DepthHold
+from auv_npc.service.flight.fix_intake import FixIntake
 from auv_npc.service.flight.intake import Intake
 from auv_npc.service.mission import DepthSample, MissionItem, MissionReference
 from auv_npc.service.mission.catalogue import MissionSpec
@@ -72,9 +74,11 @@ class Pilot:
         target: int,
         full_scale: tuple[float, float, float] | None = None,
         oracle: Callable[..., tuple[float, float, float]] | None = None,
+        fixes: FixFusionConfig | None = None,
     ) -> None:
         self.config, self.mission, self.profile, self.target = config, mission, profile, target
         self.channel = command_channel(config, profile, target, full_scale)
+        self.fixes = FixIntake(fixes or FixFusionConfig())  # the USBL's raw fixes, where the vehicle has one
         self._oracle = oracle
         self.depth = self._depth_hold()
         self.reference: MissionReference | None = None
@@ -117,6 +121,7 @@ class Pilot:
         what `service/rehearsal/replica.py` rehearses on. Nothing it does reaches this one."""
         twin = copy.copy(self)
         twin.depth = self._depth_hold()
+        twin.fixes = copy.deepcopy(self.fixes)
         if self.reference is not None:
             twin.controller = self._controller(self.reference)
         return twin
@@ -183,7 +188,8 @@ class Pilot:
     ) -> Flight:
         assert self.controller is not None, "engage() first"
         try:
-            out = self.controller.command(mission_time, intake.eta, intake.nu, age)
+            eta = self.fixes.pose(intake.t, intake.eta, intake.nu)
+            out = self.controller.command(mission_time, eta, intake.nu, age)
             now, ahead = self.depth_at(mission_time), self.depth_at(mission_time + self.config.delay)
             heave = self.depth.command(mission_time, depth, heave_rate, now, ahead)
         except ControllerInputError as exc:

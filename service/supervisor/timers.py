@@ -5,7 +5,7 @@ A part of `Supervisor` (supervisor.py holds its state); split by topic only to k
 
 from __future__ import annotations
 
-from auv_npc.protocol.ids import MSG_ID_ATTITUDE, MSG_ID_LOCAL_POSITION_NED
+from auv_npc.protocol.ids import MSG_ID_ATTITUDE, MSG_ID_GPS_RAW_INT, MSG_ID_LOCAL_POSITION_NED
 from auv_npc.protocol.vehicle_commands import message_interval
 from auv_npc.service.actions import (
     Action,
@@ -21,6 +21,8 @@ from auv_npc.service.supervisor.engagement import SEVERITY_WARNING
 from auv_npc.service.supervisor.phases import EXIT_OK, FLYING, RUNNING, Phase
 from auv_npc.service.supervisor.signing_watch import NOTHING_REFUSED, Refused
 from auv_npc.service.supervisor.startup import RETRY_S
+
+FIX_STREAM_PERIOD_S = 0.2  # a 1 Hz USBL's fixes within 0.2 s of their arrival
 
 
 class Timers:
@@ -80,6 +82,8 @@ class Timers:
         return [
             SendCommand("stream_attitude", *message_interval(MSG_ID_ATTITUDE, period)),
             SendCommand("stream_position", *message_interval(MSG_ID_LOCAL_POSITION_NED, period)),
+            # a USBL's fixes, where the vehicle has one (ArduSub sends GPS_RAW_INT with no fix otherwise)
+            SendCommand("stream_fixes", *message_interval(MSG_ID_GPS_RAW_INT, FIX_STREAM_PERIOD_S)),
         ]
 
     def next_deadline(self) -> float:

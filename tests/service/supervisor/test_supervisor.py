@@ -103,7 +103,8 @@ def test_never_arms_unless_asked_and_asks_for_the_streams() -> None:
     actions = s.on_param(0.1, "MAV_GCS_SYSID", 255.0)
     commands = [a.command for a in actions if isinstance(a, SendCommand)]
     assert MAV_CMD_COMPONENT_ARM_DISARM not in commands and MAV_CMD_DO_SET_MODE not in commands
-    assert commands == [511, 511] and s.phase is Phase.READY and not s.we_armed
+    # SET_MESSAGE_INTERVAL for ATTITUDE, LOCAL_POSITION_NED and GPS_RAW_INT (a USBL's fixes)
+    assert commands == [511, 511, 511] and s.phase is Phase.READY and not s.we_armed
 
 
 def test_arm_asks_for_manual_and_arming_and_waits_for_the_heartbeat() -> None:
