@@ -23,6 +23,7 @@ import numpy as np
 from auv_npc.service.control.compiled import in_use as kernels_in_use
 from auv_npc.service.control.reference import PathSample
 from auv_npc.service.events import EventLog
+from auv_npc.service.flight.command_channel import pilot_gain_expected
 from auv_npc.service.flight.intake import Limits, StateIntake
 from auv_npc.service.flight.pilot import Pilot
 from auv_npc.service.flight.pilot import controller_config as controller_config_for
@@ -62,6 +63,7 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
                 radius_m=config.operating_radius_m,
                 period=config.control_period,
                 signing=config.signing_key_file is not None,
+                pilot_gain=pilot_gain_expected(controller_config, profile, config.full_scale),
             ),
         ),
         time.monotonic(),

@@ -5,13 +5,13 @@ from __future__ import annotations
 from auv_npc.sitl.ardusub import SubState
 from auv_npc.sitl.link import LINK_PARAMS
 from auv_npc.sitl.settings import SitlConfig
-from auv_npc.vehicles.thrust_chain import ThrustChain
 
 
-def boot_vehicle(config: SitlConfig, chain: ThrustChain | None) -> SubState:
+def boot_vehicle(config: SitlConfig) -> SubState:
     """ArduSub's parameters, the profile's frame and pilot gain over them, then --param over both."""
     sub = SubState()
-    frame = config.plant.vehicle().frame_config
+    vehicle = config.plant.vehicle()
+    frame = vehicle.frame_config
     if frame is not None:  # the profile's frame; --param FRAME_CONFIG=N plays another
         sub.set_param("FRAME_CONFIG", frame)
     for name, value in config.params.items():
@@ -22,6 +22,7 @@ def boot_vehicle(config: SitlConfig, chain: ThrustChain | None) -> SubState:
     for pname, attr in LINK_PARAMS.items():
         if pname not in config.params:
             sub.params[pname] = getattr(config.link, attr)
-    if chain is not None and "JS_GAIN_DEFAULT" not in config.params:  # the gain the profile's vehicle runs
-        sub.set_param("JS_GAIN_DEFAULT", chain.pilot_gain)
+    # the gain the profile's vehicle runs with, whichever actuators the SITL plays it on
+    if vehicle.actuators is not None and "JS_GAIN_DEFAULT" not in config.params:
+        sub.set_param("JS_GAIN_DEFAULT", vehicle.actuators.pilot_gain)
     return sub

@@ -61,7 +61,7 @@ class SitlServer:
     def __init__(self, config: SitlConfig) -> None:
         self.config = config
         self.plant = config.plant.plant()
-        self.sub = boot_vehicle(config, self.plant.chain)
+        self.sub = boot_vehicle(config)
         self._rng = random.Random(config.seed)
         self.downlink = Downlink(config.link, self._rng)
         self.uplink = Uplink(config.link, self._rng)

@@ -69,3 +69,11 @@ def command_channel(
     if config.actuators == "thrust_chain" and chain is not None and full_scale is None:
         return ChainChannel(chain, target)
     return LinearChannel(full_scale or profile.full_scale, profile.manual_control.z, target)
+
+
+def pilot_gain_expected(
+    config: ControllerConfig, profile: VehicleProfile, full_scale: Wrench | None = None
+) -> float | None:
+    """The JS_GAIN_DEFAULT the sticks are computed for (the preflight checks it), None on a linear channel."""
+    channel = command_channel(config, profile, 1, full_scale)
+    return channel.chain.pilot_gain if isinstance(channel, ChainChannel) else None

@@ -16,6 +16,7 @@ from auv_npc.protocol.vehicle_commands import message_interval
 from auv_npc.service.actions import Action, Emit, RequestParams, SendCommand
 from auv_npc.service.supervisor.preflight_checks import (
     FRAME_PARAM,
+    GAIN_PARAM,
     HINT,
     Check,
     CheckStatus,
@@ -45,7 +46,7 @@ class Preflight:
         self._requested_at: float | None = None  # when the state streams were first asked for
         self._reported: tuple[tuple[str, CheckStatus], ...] | None = None
         self._next_no_position: float | None = None
-        self._asks = {"frame": 0, "ekf": 0, "origin": 0}
+        self._asks = {"frame": 0, "gain": 0, "ekf": 0, "origin": 0}
         self._next_ask = 0.0
         self._attitude_at: float | None = None  # plain attributes on the hot path (a flood of ATTITUDE)
         self._next_look = 0.0
@@ -61,6 +62,8 @@ class Preflight:
     def param(self, name: str, value: float) -> None:
         if name == FRAME_PARAM:
             self._set(frame=value)
+        elif name == GAIN_PARAM:
+            self._set(pilot_gain=value)
 
     def ekf(self, flags: int) -> None:
         if flags != self.obs.ekf_flags:
@@ -136,6 +139,8 @@ class Preflight:
         out: list[Action] = []
         if self.obs.frame is None and self.expect.frame is not None and self._ask("frame"):
             out.append(RequestParams((FRAME_PARAM,)))
+        if self.obs.pilot_gain is None and self.expect.pilot_gain is not None and self._ask("gain"):
+            out.append(RequestParams((GAIN_PARAM,)))
         if self.obs.ekf_flags is None and self._ask("ekf"):
             out += [
                 SendCommand("stream_ekf", *message_interval(MSG_ID_EKF_STATUS_REPORT, EKF_INTERVAL_S)),

@@ -20,6 +20,8 @@ from auv_npc.protocol.ids import (
 from auv_npc.vehicles.profile_file import FRAME_CONFIGS
 
 FRAME_PARAM = "FRAME_CONFIG"
+GAIN_PARAM = "JS_GAIN_DEFAULT"  # ArduSub's pilot gain: MANUAL_CONTROL is scaled by it
+GAIN_TOLERANCE = 0.01
 STALE_S = 3.0  # wall time: generous, a lockstep SITL not yet answered steps once a second
 RATE_SLACK = 1.5  # the position stream may come this much slower than asked (vehicle time) and pass
 FRAME_NAMES = {v: k for k, v in FRAME_CONFIGS.items()}
@@ -50,6 +52,7 @@ class Expectations:
     radius_m: float = 10_000.0  # operating_radius_m
     period: float = 0.05  # the state stream's requested interval, s
     signing: bool = False  # a signing key is configured
+    pilot_gain: float | None = None  # JS_GAIN_DEFAULT the commands are computed for (None: not checked)
 
 
 @dataclass(frozen=True)
@@ -62,12 +65,14 @@ class Observations:
     attitude_at: float | None = None  # wall s of the last ATTITUDE
     mission_extent_m: float | None = None  # farthest point of the mission from the origin
     frames_arrived: bool = False  # an autopilot frame got through the codec (with a key: signed by it)
+    pilot_gain: float | None = None  # JS_GAIN_DEFAULT as the vehicle reports it
 
 
 def evaluate(exp: Expectations, obs: Observations, now: float) -> tuple[Check, ...]:
     return (
         _vehicle_type(obs),
         _frame(exp, obs),
+        _pilot_gain(exp, obs),
         _position_stream(exp, obs, now),
         _ekf(obs),
         _origin(exp, obs),
@@ -110,6 +115,24 @@ def _frame(exp: Expectations, obs: Observations) -> Check:
             f"{want}: start with the profile of this vehicle (--profile) or set {FRAME_PARAM} on it",
         )
     return Check("frame", CheckStatus.OK, f"{FRAME_PARAM} = {want}, as profile {exp.profile} says")
+
+
+def _pilot_gain(exp: Expectations, obs: Observations) -> Check:
+    if exp.pilot_gain is None:
+        return Check(
+            "pilot_gain", CheckStatus.SKIPPED, f"commands are linear in force: {GAIN_PARAM} not checked"
+        )
+    if obs.pilot_gain is None:
+        return Check("pilot_gain", CheckStatus.FAIL, f"no {GAIN_PARAM} from the vehicle yet")
+    if abs(obs.pilot_gain - exp.pilot_gain) > GAIN_TOLERANCE:
+        line = (
+            f"{GAIN_PARAM} = {obs.pilot_gain:g} but profile {exp.profile} computes its sticks for "
+            f"{exp.pilot_gain:g}: set {GAIN_PARAM} on the vehicle, or [actuators] pilot_gain in the profile"
+        )
+        return Check("pilot_gain", CheckStatus.FAIL, line)
+    return Check(
+        "pilot_gain", CheckStatus.OK, f"{GAIN_PARAM} = {obs.pilot_gain:g}, as profile {exp.profile} says"
+    )
 
 
 def _position_stream(exp: Expectations, obs: Observations, now: float) -> Check:

@@ -76,7 +76,7 @@ def test_the_entrypoint_serves_the_page_and_flies_the_sitl_as_in_the_container(t
     data, bin_dir = tmp_path / "data", tmp_path / "bin"
     bin_dir.mkdir()
     launcher = bin_dir / "auv-npc"  # the image's console script: this interpreter's auv-npc
-    launcher.write_text(f"#!/bin/sh\nexec {' '.join(CLI)} \"$@\"\n")
+    launcher.write_text(f'#!/bin/sh\nexec {" ".join(CLI)} "$@"\n')
     launcher.chmod(0o755)
     vehicle, page, zenoh = free_udp_port(), free_tcp_port(), free_tcp_port()
     data.mkdir()

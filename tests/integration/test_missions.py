@@ -48,6 +48,21 @@ def test_bluerov2_lawnmower_at_half_a_second_of_delay_holds_track_and_depth(tmp_
     assert (tmp_path / "latest" / "mission.png").stat().st_size > 10_000
 
 
+def test_bluerov2_lawnmower_on_the_full_fidelity_plant_holds_track_on_the_truth(tmp_path: Path) -> None:
+    """Issue 22: ArduSub's thrust chain, a 0.15 m/s current turning with gusts, and navigation on a DVL, a
+    biased compass and late USBL fixes with outliers. Scored where the vehicle really was."""
+    world = ["--water", "0.15", "0", "0.225", "0.05", "10", "--navigation", "dvl-usbl"]
+    metrics, sitl = _lockstep(
+        tmp_path, [*ROV, "--start", "0", "0", "0", *world], [*ROV, "--mission", "lawnmower"]
+    )
+    assert metrics["stop_reason"].startswith("mission flown to its end") and sitl["missed_deadlines"] == 0
+    assert metrics["events"]["usbl_fixes"] == 1  # the service fused the raw fixes
+    assert (
+        metrics["truth_rms_cross_track_m"] <= 0.15
+    )  # after the first leg, turns included (0.085 m measured)
+    assert metrics["truth_rms_depth_error_m"] <= 0.10
+
+
 def test_infante_lawnmower_at_two_seconds_of_delay(tmp_path: Path) -> None:
     metrics, _ = _lockstep(tmp_path, ["--start", "0", "0", "0"], ["--mission", "lawnmower"])
     assert metrics["rms_cross_track_m"] <= 0.10 and metrics["events"]["mission_leg"] == 7

@@ -1,5 +1,6 @@
 """The preflight against the real SITL: a vehicle without a position is named within 5 s of asking for the
-streams, a frame other than the profile's is named, and a healthy vehicle passes every check."""
+streams, a frame and a pilot gain other than the profile's are named, and a healthy vehicle passes every
+check."""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def _fields(line: str) -> dict:
 def test_a_vehicle_without_position_and_another_frame_is_named_and_never_flown(tmp_path: Path) -> None:
     sitl, service = start_pair(
         tmp_path,
-        [*ROV, "--no-position", "--param", "FRAME_CONFIG=1"],
+        [*ROV, "--no-position", "--param", "FRAME_CONFIG=1", "--param", "JS_GAIN_DEFAULT=0.5"],
         [*ROV, "--arm", "--no-telemetry"],
     )
     try:
@@ -48,6 +49,8 @@ def test_a_vehicle_without_position_and_another_frame_is_named_and_never_flown(t
     checks = _fields(next(ln for ln in lines if " preflight:" in ln))
     assert checks["position_stream"]["status"] == "fail" and checks["ekf"]["status"] == "fail"
     assert checks["frame"]["status"] == "fail" and "FRAME_CONFIG = 1 (vectored)" in checks["frame"]["line"]
+    gain = checks["pilot_gain"]
+    assert gain["status"] == "fail" and "JS_GAIN_DEFAULT = 0.5" in gain["line"]
     assert checks["vehicle_type"]["status"] == "ok" and checks["origin"]["status"] == "ok"
     assert "guidance_engaged" not in text  # no state without a position: nothing to fly on
 

@@ -308,9 +308,11 @@ def test_the_page_keeps_up_over_a_long_realtime_run(tmp_path: Path, browser: obj
             samples.append((time.monotonic(), int(_text(page, "updates")), t))
         rates = [(b[1] - a[1]) / (b[0] - a[0]) for a, b in itertools.pairwise(samples)]
         lags = [round(b[0] - a[0] - (b[2] - a[2]), 2) for a, b in itertools.pairwise(samples)]
-        print(f"{SOAK_S:.0f} s realtime: fresh updates a second min {min(rates):.1f}, median "
-              f"{sorted(rates)[len(rates) // 2]:.1f}; the page's state clock against the wall's, each 10 s: "
-              f"worst {max(abs(x) for x in lags):.2f} s")
+        print(
+            f"{SOAK_S:.0f} s realtime: fresh updates a second min {min(rates):.1f}, median "
+            f"{sorted(rates)[len(rates) // 2]:.1f}; the page's state clock against the wall's, each 10 s: "
+            f"worst {max(abs(x) for x in lags):.2f} s"
+        )
         assert min(rates) >= 5.0 and max(abs(x) for x in lags) < 1.0  # keeping up, no backlog building
         assert service.popen.poll() is None
     finally:

@@ -27,7 +27,9 @@ from auv_npc.service.supervisor.preflight_checks import (
 from auv_npc.service.supervisor.supervisor import Supervisor, SupervisorConfig
 from auv_npc.vehicles.profile import load_profile
 
-HEAVY = Expectations(profile="bluerov2-heavy", frame=2, mission="lawnmower", radius_m=100.0, period=0.05)
+HEAVY = Expectations(
+    profile="bluerov2-heavy", frame=2, mission="lawnmower", radius_m=100.0, period=0.05, pilot_gain=1.0
+)
 GOOD_EKF = EKF_ATTITUDE | EKF_POS_HORIZ_REL | EKF_POS_HORIZ_ABS | EKF_POS_VERT_ABS
 STREAM = tuple((10.0 + 0.05 * i, 3.0 + 0.05 * i) for i in range(9))  # (wall, vehicle) every 0.05 s
 HEALTHY = Observations(
@@ -39,6 +41,7 @@ HEALTHY = Observations(
     attitude_at=10.4,
     mission_extent_m=40.0,
     frames_arrived=True,
+    pilot_gain=1.0,
 )
 NOW = 10.45
 
@@ -52,6 +55,7 @@ def test_a_healthy_bluerov2_heavy_passes_every_check() -> None:
     assert [c.name for c in checks] == [
         "vehicle_type",
         "frame",
+        "pilot_gain",
         "position_stream",
         "ekf",
         "origin",
@@ -71,6 +75,7 @@ def test_each_fault_is_one_line_naming_it_and_the_fix() -> None:
         "ekf": (replace(HEALTHY, ekf_flags=EKF_ATTITUDE | EKF_CONST_POS_MODE), "DVL and/or USBL"),
         "mission_radius": (replace(HEALTHY, mission_extent_m=250.0), "--operating-radius-m"),
         "position_stream": (replace(HEALTHY, positions=()), "no LOCAL_POSITION_NED from the vehicle ever"),
+        "pilot_gain": (replace(HEALTHY, pilot_gain=0.5), "JS_GAIN_DEFAULT = 0.5 but profile bluerov2-heavy"),
     }
     for name, (obs, words) in cases.items():
         checks = _by_name(HEAVY, obs)
@@ -86,6 +91,7 @@ def test_frame_is_skipped_for_a_profile_without_one_and_origin_needed_only_for_l
     no_origin = replace(HEALTHY, origin=None, frame=None)
     checks = _by_name(infante, no_origin)
     assert checks["frame"].status is CheckStatus.SKIPPED and "not checked" in checks["frame"].line
+    assert checks["pilot_gain"].status is CheckStatus.SKIPPED  # linear commands: the gain is not assumed
     assert checks["origin"].status is CheckStatus.OK and "not needed" in checks["origin"].line
     plan = replace(infante, needs_origin=True, mission="survey.plan")
     assert _by_name(plan, no_origin)["origin"].status is CheckStatus.FAIL
@@ -150,6 +156,7 @@ def test_the_preflight_event_comes_once_streams_flow_and_again_when_a_result_cha
     pre = Preflight(HEAVY)
     pre.heartbeat(MAV_TYPE_SUBMARINE)
     pre.param("FRAME_CONFIG", 2.0)
+    pre.param("JS_GAIN_DEFAULT", 1.0)
     pre.mission_extent(40.0)
     pre.origin(56.15, 10.22)
     events = []
