@@ -14,8 +14,9 @@ import numpy as np
 
 from auv_npc.geometry.frames import body_to_earth
 from auv_npc.service.control.geometry import unwrap_heading, wrap_angle
-from auv_npc.service.estimation.fix_fusion import FixFusion, FixFusionConfig
+from auv_npc.service.estimation.fix_fusion import FixFusionConfig
 from auv_npc.service.flight.command_channel import CommandChannel
+from auv_npc.service.flight.fix_intake import FixIntake
 from auv_npc.sitl.dynamics import Environment, InfanteParams, ground_velocity, initial_state
 from auv_npc.sitl.integrator import PlanarIntegrator
 from auv_npc.sitl.navigation import NavigationSensors, Navigator
@@ -25,6 +26,7 @@ from auv_npc.vehicles.profile import VehicleProfile, load_profile
 from auv_npc.vehicles.thrust_chain import ThrustChain
 
 NEUTRAL = (0.0, 0.0, 0.0)
+Pose = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -111,7 +113,7 @@ class Vehicle:
         self._water = None if plant.water.is_still else WaterClock(plant.water, period)
         ideal = plant.navigation.kind == "ideal"
         self.navigator = None if ideal else Navigator(plant.navigation, start)
-        self._fusion = FixFusion(FixFusionConfig(), start[0], start[1])
+        self._fixes = FixIntake(FixFusionConfig())  # the service's own path from fixes to the pose
         self._current: tuple[float, float] | None = None  # this period's, when the water moves
 
     def report(
@@ -140,12 +142,12 @@ class Vehicle:
     def fused(
         self, t: float, eta: tuple[float, float, float], nu: tuple[float, float, float]
     ) -> tuple[float, float, float]:
-        """What the service's fix fusion makes of the DVL, the compass and the raw fixes that arrived."""
-        pose = self._fusion.update(t, eta[2], (nu[0], nu[1]))
-        if self.navigator is not None and self.navigator.arrived:
-            for arrival, north, east in self.navigator.arrived:
-                self._fusion.fix(arrival, north, east)
-            pose = self._fusion.update(t, eta[2], (nu[0], nu[1]))
+        """What the service's fix intake makes of the DVL, the compass and the raw fixes (stamped on arrival,
+        fused after the command as the service does, so a fix shows in the next state's pose)."""
+        pose = self._fixes.pose(t, eta, nu)
+        for arrival, north, east in self.navigator.arrived if self.navigator is not None else ():
+            self._fixes.add(round(arrival * 1e6), north, east)
+        self._fixes.fuse()
         return pose
 
     def advance(self, wrench: tuple[float, float, float], substeps: int, h: float, lag_steps: int) -> None:

@@ -125,7 +125,7 @@ class ServiceLoop(Dispatch):
             flight = self.pilot.fly(mission_time, intake, state.z, state.w, self._state_age(state))
             t1 = time.perf_counter_ns()
         else:
-            flight = self.pilot.neutral(self.sup.mission_time)
+            flight = self.pilot.idle(intake, self.sup.mission_time)
         if answer is not Answer.SILENT:
             self._send(flight)
         t2 = time.perf_counter_ns()

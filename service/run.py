@@ -22,6 +22,7 @@ import numpy as np
 
 from auv_npc.service.control.compiled import in_use as kernels_in_use
 from auv_npc.service.control.reference import PathSample
+from auv_npc.service.estimation.fix_fusion import FixFusionConfig
 from auv_npc.service.events import EventLog
 from auv_npc.service.flight.command_channel import pilot_gain_expected
 from auv_npc.service.flight.intake import Limits, StateIntake
@@ -75,7 +76,10 @@ def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
         yaw_rate_rps=math.radians(config.max_yaw_rate_dps),
         gap_s=config.stale_timeout,
     )
-    pilot = Pilot(controller_config, spec, profile, config.vehicle_sysid, config.full_scale)
+    fixes = (
+        FixFusionConfig(latency=config.usbl_latency, fix_std=config.usbl_std) if config.fix_fusion else None
+    )
+    pilot = Pilot(controller_config, spec, profile, config.vehicle_sysid, config.full_scale, fixes=fixes)
     if not spec.needs_origin:  # planned now; the others once the vehicle's origin (and mission) came
         supervisor.preflight.mission_extent(mission_extent(pilot))
     intake = StateIntake(limits)

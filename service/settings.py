@@ -145,6 +145,19 @@ class ServiceConfig:
         metavar=("X", "Y", "N"),
     )
     compensate_age: bool = setting(False, "add the TIMESYNC-measured state age to the predictor's horizon")
+    fix_fusion: bool = setting(
+        True,
+        "fly on the autopilot's LOCAL_POSITION_NED even where it streams raw position fixes (GPS_RAW_INT "
+        "from a USBL): no fusion of them at their measurement time, no compass bias learnt",
+        option="--no-fix-fusion",
+    )
+    usbl_latency: float = setting(
+        0.5,
+        "the USBL's fixes arrive this long after they were measured, s (under the 3 s the fusion keeps)",
+        check=lambda v: None if 0.0 <= v < 3.0 else "must be >= 0 s and under 3 s",
+        metavar="S",
+    )
+    usbl_std: float = setting(0.3, "the USBL fixes' noise, each axis, m", check=positive, metavar="M")
     warm_up: bool = setting(
         True,
         "do not rehearse the last state on a replica of the pilot just before the next is due (realtime "

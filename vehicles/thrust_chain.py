@@ -25,7 +25,8 @@ from auv_npc.vehicles.thrust_curve import ThrustCurve
 Wrench4 = tuple[float, float, float, float]  # X N, Y N, N N m, Z N (down)
 Wrench3 = tuple[float, float, float]
 Sticks = tuple[int, int, int, int]  # MANUAL_CONTROL x, y, z, r
-_NEWTON_STEPS = 3  # corrections of the inverse on its residual
+_NEWTON_STEPS = 10  # corrections of the inverse on its residual, at most
+_CONVERGED_N = 0.02  # N (N m): a residual below this ends them
 _BISECTIONS = 7  # on the translation's scale beyond reach: to 1 %
 
 
@@ -90,14 +91,18 @@ class ThrustChain:
         horizontal motor fits in [-1, 1]: ArduSub's Heavy mixer would scale all three down together, which
         loses the heading's authority exactly when a large translation saturates the thrusters.
         """
+        if not all(math.isfinite(w) for w in wrench):
+            raise ValueError(f"wrench {wrench} is not finite")
         u = self._solve(wrench)
         if not self._fits(u):
             alone = self._solve((0.0, 0.0, wrench[2]))
             if not self._fits(alone):
-                u = _scaled_to_fit(self._horizontal, alone)
+                u = _scaled_to_fit(self._horizontal, alone, self.pilot_gain)
             else:
                 low, u = 0.0, alone
-                high = 1.0
+                # no thruster set gives more than all of them at full: the bisection starts within reach
+                reach = len(self._horizontal) * max(self.curve.forward_max, self.curve.reverse_max)
+                high = min(1.0, reach / max(math.hypot(wrench[0], wrench[1]), 1e-9))
                 for _ in range(_BISECTIONS):
                     mid = 0.5 * (low + high)
                     trial = self._solve((mid * wrench[0], mid * wrench[1], wrench[2]))
@@ -110,6 +115,8 @@ class ThrustChain:
 
     def throttle_stick(self, heave: float) -> int:
         """z for a heave force (N, down): each vertical thruster its share, through the curve's inverse."""
+        if not math.isfinite(heave):
+            raise ValueError(f"heave force {heave} is not finite")
         vertical = sum(1 for m in FRAMES[self.frame] if m.throttle)
         climb = -self.curve.output_for(heave / vertical)
         return _throttle_stick(climb, self.pilot_gain)
@@ -119,6 +126,10 @@ class ThrustChain:
         return tuple(m for m in FRAMES[self.frame] if not m.throttle)
 
     def _fits(self, u: Wrench3) -> bool:
+        """Every motor within [-1, 1], and every input within what the pilot gain lets a stick ask."""
+        g = self.pilot_gain
+        if max(abs(u[0]), abs(u[1]), abs(u[2])) > g:
+            return False
         return all(abs(u[0] * m.forward + u[1] * m.lateral + u[2] * m.yaw) <= 1.0 for m in self._horizontal)
 
     def _solve(self, wrench: Wrench3) -> Wrench3:
@@ -126,9 +137,9 @@ class ThrustChain:
         output at its end slope (so that an out-of-reach wrench has an answer that `_fits` refuses).
 
         Start: each thruster's share through the curve's inverse, deadband skipped, projected on the
-        mixer's columns. Then Newton steps on the residual. The factor columns are orthogonal and the
-        thrusters symmetric, so the Jacobian is taken diagonal: each axis's thrust per unit input, from
-        the curve's local slope at each motor's output (at the deadband's edge inside it).
+        mixer's columns. Then Newton steps on the residual, with the Jacobian from the curve's local slope
+        at each motor's output (at the deadband's edge inside it): the deadband and the weaker reverse
+        couple the axes, so it is taken whole, not diagonal.
         """
         motors = self._horizontal
         n_h = len(motors)
@@ -142,24 +153,47 @@ class ThrustChain:
             u[2] += o * m.yaw / n_h
         for _ in range(_NEWTON_STEPS):
             got = [0.0, 0.0, 0.0]
-            slope = [0.0, 0.0, 0.0]
+            jac = [[0.0] * 3 for _ in range(3)]
             for m in motors:
                 o = u[0] * m.forward + u[1] * m.lateral + u[2] * m.yaw
                 t = self.curve.thrust_of_output(o, extend=True)
                 k = self.curve.slope(o)
-                got[0] += t * m.forward * s
-                got[1] += t * m.lateral * s
-                got[2] += t * m.yaw * arm
-                slope[0] += k * s
-                slope[1] += k * s
-                slope[2] += k * arm
-            u = [u[i] + (wrench[i] - got[i]) / slope[i] for i in range(3)]
+                along = (m.forward * s, m.lateral * s, m.yaw * arm)
+                mix = (m.forward, m.lateral, m.yaw)
+                for r in range(3):
+                    got[r] += t * along[r]
+                    for c in range(3):
+                        jac[r][c] += k * along[r] * mix[c]
+            residual = [wrench[i] - got[i] for i in range(3)]
+            if max(abs(v) for v in residual) < _CONVERGED_N:
+                break
+            step = _solve3(jac, residual)
+            u = [u[i] + step[i] for i in range(3)]
         return (u[0], u[1], u[2])
 
 
-def _scaled_to_fit(motors: tuple[MotorFactors, ...], u: Wrench3) -> Wrench3:
+def _scaled_to_fit(motors: tuple[MotorFactors, ...], u: Wrench3, gain: float) -> Wrench3:
     peak = max(abs(u[0] * m.forward + u[1] * m.lateral + u[2] * m.yaw) for m in motors)
+    peak = max(peak, max(abs(v) for v in u) / gain)
     return (u[0] / peak, u[1] / peak, u[2] / peak)
+
+
+def _solve3(a: list[list[float]], b: list[float]) -> tuple[float, float, float]:
+    """a x = b for 3 x 3 by Cramer's rule (the Jacobian is never singular: the slope has a floor)."""
+
+    def det(m: list[list[float]]) -> float:
+        return (
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        )
+
+    d = det(a)
+    out = []
+    for c in range(3):
+        m = [[b[r] if j == c else a[r][j] for j in range(3)] for r in range(3)]
+        out.append(det(m) / d)
+    return (out[0], out[1], out[2])
 
 
 def _sum(directions: tuple[Wrench4, ...], thrusts: tuple[float, ...]) -> Wrench4:

@@ -31,14 +31,20 @@ class FixFusionConfig:
     gate: float = 4.0  # sigma: a fix further than this from the estimate is refused
     bias_std_deg: float = 5.0  # the compass bias's prior
     bias_walk_deg: float = 0.005  # deg / sqrt(s): how fast the bias may wander
+    # m / sqrt(s): what the DVL's correlated errors (a scale error, a misalignment) add to the dead
+    # reckoning; without it a 2 % DVL scale error put the estimate 0.75 m off and refused good fixes
+    position_walk: float = 0.015
     history_s: float = 3.0  # how far back a fix may be measured
+    reset_after: float = 5.0  # fixes refused in a row before the estimate is reset to the next one
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"fix fusion {name} must be >= 0 and finite, got {value}")
-        if self.fix_std <= 0 or self.gate <= 0 or self.history_s <= self.latency:
-            raise ValueError("fix_std and gate must be > 0, history_s longer than the latency")
+        if self.fix_std <= 0 or self.gate <= 0 or self.history_s <= self.latency or self.reset_after < 1:
+            raise ValueError(
+                "fix_std and gate must be > 0, history_s longer than the latency, reset_after >= 1"
+            )
 
 
 @dataclass
@@ -59,6 +65,27 @@ class FixFusion:
             -math.inf, np.array([north, east, 0.0]), np.diag([1.0, 1.0, sb * sb]), 0.0, (0.0, 0.0)
         )
         self.used = self.refused = 0
+        self.refused_in_a_row = 0
+        self.resets = 0
+
+    @property
+    def last_t(self) -> float:
+        return self._last.t
+
+    def reset(self, north: float, east: float, t: float | None = None) -> None:
+        """Position to (north, east) at the fix's uncertainty, keeping what was learnt of the bias: after a
+        gap in the states (at t, the state's time: nothing dead-reckoned across the gap), or when the fixes
+        have refused the estimate for a while (as EKF3 resets)."""
+        x = self._last.x.copy()
+        x[0], x[1] = north, east
+        p = np.zeros((3, 3))
+        p[0, 0] = p[1, 1] = self.c.fix_std**2
+        p[2, 2] = self._last.p[2, 2]
+        when = self._last.t if t is None else t
+        self._last = _Step(when, x, p, self._last.heading, self._last.velocity)
+        self._history.clear()
+        self.refused_in_a_row = 0
+        self.resets += 1
 
     @property
     def bias(self) -> float:
@@ -91,7 +118,11 @@ class FixFusion:
         s = then.p[:2, :2] + np.eye(2) * self.c.fix_std**2
         if float(y @ np.linalg.solve(s, y)) > self.c.gate**2:
             self.refused += 1
+            self.refused_in_a_row += 1
+            if self.refused_in_a_row >= self.c.reset_after:
+                self.reset(north, east)
             return False
+        self.refused_in_a_row = 0
         gain = then.p[:, :2] @ np.linalg.inv(s)
         fixed = _Step(
             then.t, then.x + gain @ y, (np.eye(3) - gain @ _H) @ then.p, then.heading, then.velocity
@@ -117,7 +148,7 @@ class FixFusion:
         f[0, 2] = -dt * (-s * u - c * v)
         f[1, 2] = -dt * (c * u - s * v)
         q = np.zeros((3, 3))
-        q[0, 0] = q[1, 1] = (self.c.velocity_std * dt) ** 2 + 1e-6 * dt
+        q[0, 0] = q[1, 1] = (self.c.velocity_std * dt) ** 2 + self.c.position_walk**2 * dt
         q[2, 2] = math.radians(self.c.bias_walk_deg) ** 2 * dt
         return _Step(t, x, f @ last.p @ f.T + q, heading, velocity)
 

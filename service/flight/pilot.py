@@ -10,6 +10,7 @@ state or has diverged.
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -24,7 +25,7 @@ from auv_npc.service.estimation.fix_fusion import FixFusionConfig
 from auv_npc.service.flight.command_channel import command_channel
 from auv_npc.service.flight.depth_hold import DepthHold
 from auv_npc.service.flight.fix_intake import FixIntake
-from auv_npc.service.flight.intake import Intake
+from auv_npc.service.flight.intake import ACCEPTED, Intake
 from auv_npc.service.mission import DepthSample, MissionItem, MissionReference
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.mission.navigation import GeoOrigin
@@ -33,6 +34,7 @@ from auv_npc.vehicles.profile import VehicleProfile
 NEUTRAL_WRENCH = (0.0, 0.0, 0.0)
 DIVERGED = "controller_diverged"  # the event's name: the supervisor ends the engagement on it
 HOLD_AT_END_S = 10.0  # s the vehicle is held at the last waypoint before the mission counts as flown
+DEFAULT_FIXES = FixFusionConfig()  # the USBL the fix fusion assumes unless the settings say otherwise
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,11 +76,12 @@ class Pilot:
         target: int,
         full_scale: tuple[float, float, float] | None = None,
         oracle: Callable[..., tuple[float, float, float]] | None = None,
-        fixes: FixFusionConfig | None = None,
+        fixes: FixFusionConfig | None = DEFAULT_FIXES,
     ) -> None:
         self.config, self.mission, self.profile, self.target = config, mission, profile, target
         self.channel = command_channel(config, profile, target, full_scale)
-        self.fixes = FixIntake(fixes or FixFusionConfig())  # the USBL's raw fixes, where the vehicle has one
+        # the USBL's raw fixes, where the vehicle has one; None: fly on the autopilot's position
+        self.fixes = FixIntake(fixes or FixFusionConfig(), enabled=fixes is not None)
         self._oracle = oracle
         self.depth = self._depth_hold()
         self.reference: MissionReference | None = None
@@ -164,7 +167,9 @@ class Pilot:
         self.depth.restart()
 
     def after_send(self) -> Emit | None:
-        """The controller's learning on the interval just closed: after the command is out, off its path."""
+        """The controller's learning on the interval just closed, and the fixes that came: after the command
+        is out, off its path."""
+        self.fixes.fuse()
         if self.controller is None:
             return None
         try:
@@ -173,6 +178,13 @@ class Pilot:
             self.reset()
             return Emit("error", DIVERGED, f"{exc} (learning); re-initialising")
         return None
+
+    def idle(self, intake: Intake, mission_time: float | None) -> Flight:
+        """A state not flown: the fix fusion follows it all the same (no gap on the next engagement)."""
+        if intake.verdict in ACCEPTED and all(math.isfinite(v) for v in (*intake.eta, *intake.nu)):
+            self.fixes.pose(intake.t, intake.eta, intake.nu)
+            self.fixes.fuse()
+        return self.neutral(mission_time)
 
     def neutral(self, mission_time: float | None = None, event: Emit | None = None) -> Flight:
         return Flight(NEUTRAL_WRENCH, neutral(self.target), None, mission_time, event)

@@ -127,7 +127,8 @@ def _pilot_gain(exp: Expectations, obs: Observations) -> Check:
     if abs(obs.pilot_gain - exp.pilot_gain) > GAIN_TOLERANCE:
         line = (
             f"{GAIN_PARAM} = {obs.pilot_gain:g} but profile {exp.profile} computes its sticks for "
-            f"{exp.pilot_gain:g}: set {GAIN_PARAM} on the vehicle, or [actuators] pilot_gain in the profile"
+            f"{exp.pilot_gain:g}: set {GAIN_PARAM} on the vehicle and reboot it (ArduSub reads it at boot), "
+            "or [actuators] pilot_gain in the profile"
         )
         return Check("pilot_gain", CheckStatus.FAIL, line)
     return Check(

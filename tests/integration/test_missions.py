@@ -59,7 +59,7 @@ def test_bluerov2_lawnmower_on_the_full_fidelity_plant_holds_track_on_the_truth(
     assert metrics["events"]["usbl_fixes"] == 1  # the service fused the raw fixes
     assert (
         metrics["truth_rms_cross_track_m"] <= 0.15
-    )  # after the first leg, turns included (0.085 m measured)
+    )  # after the first leg, turns included (0.089 m measured)
     assert metrics["truth_rms_depth_error_m"] <= 0.10
 
 

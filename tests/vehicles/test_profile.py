@@ -91,8 +91,8 @@ def test_missing_file_is_a_clear_error(tmp_path: Path) -> None:
         load_profile(tmp_path / "nope.toml")
 
 
-def _edited(tmp_path: Path, old: str, new: str) -> Path:
-    text = (SHIPPED / "infante.toml").read_text()
+def _edited(tmp_path: Path, old: str, new: str, profile: str = "infante") -> Path:
+    text = (SHIPPED / f"{profile}.toml").read_text()
     assert old in text, old
     path = tmp_path / "edited.toml"
     path.write_text(text.replace(old, new, 1))
@@ -132,14 +132,6 @@ def test_bad_profile_files_name_the_file_and_key(tmp_path: Path, old: str, new: 
     assert "\n" not in str(info.value)
 
 
-def _heavy_edited(tmp_path: Path, old: str, new: str) -> Path:
-    text = (SHIPPED / "bluerov2-heavy.toml").read_text()
-    assert old in text, old
-    path = tmp_path / "heavy.toml"
-    path.write_text(text.replace(old, new, 1))
-    return path
-
-
 @pytest.mark.parametrize(
     ("old", "new", "message"),
     [
@@ -152,7 +144,7 @@ def _heavy_edited(tmp_path: Path, old: str, new: str) -> Path:
     ],
 )
 def test_bad_actuator_fields_name_the_field(tmp_path: Path, old: str, new: str, message: str) -> None:
-    path = _heavy_edited(tmp_path, old, new)
+    path = _edited(tmp_path, old, new, "bluerov2-heavy")
     with pytest.raises(ValueError, match=message) as info:
         load_profile(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)

@@ -32,7 +32,7 @@ def test_the_inverse_gives_the_wrench_within_reach() -> None:
             continue
         got = _planar(CHAIN.planar_sticks(want))
         worst = max(worst, *(abs(g - w) for g, w in zip(got, want, strict=True)))
-    assert worst < 1.6  # the sticks' and PWM's whole microseconds near the deadband's edge
+    assert worst < 0.25  # the sticks' and the PWM's whole microseconds (0.18 N measured)
 
 
 def test_a_small_command_jumps_the_deadband() -> None:
@@ -57,3 +57,23 @@ def test_an_unknown_frame_or_gain_is_refused() -> None:
         ThrustChain("bluerov1", curve, 1.0)
     with pytest.raises(ValueError, match="pilot gain"):
         ThrustChain("vectored", curve, 0.0)
+
+
+def test_at_ardusubs_shipped_gain_the_translation_keeps_its_direction() -> None:
+    import dataclasses
+
+    half = dataclasses.replace(CHAIN, pilot_gain=0.5)
+    x, y, r = half.planar_sticks((60.0, 10.0, 0.0))
+    got = half.wrench((x, y, 500, r))
+    assert max(abs(x), abs(y), abs(r)) <= 1000 and got[1] / got[0] == pytest.approx(10.0 / 60.0, rel=0.05)
+    assert half.throttle_stick(0.0) == 500 and CHAIN.throttle_stick(0.0) == 500
+
+
+def test_a_huge_or_non_finite_wrench() -> None:
+    assert _planar(CHAIN.planar_sticks((1e6, 0.0, 0.0)))[0] == pytest.approx(
+        CHAIN.wrench((1000, 0, 500, 0))[0], rel=0.02
+    )
+    with pytest.raises(ValueError, match="not finite"):
+        CHAIN.planar_sticks((float("nan"), 0.0, 0.0))
+    with pytest.raises(ValueError, match="not finite"):
+        CHAIN.throttle_stick(float("inf"))
