@@ -124,4 +124,7 @@ def run_bench_manoeuvre(args: argparse.Namespace) -> int:
         ]
     )
     write_report(Path(args.out), {"rows": rows}, text)
+    from auv_npc.shore.manoeuvre_plot import draw_manoeuvre  # matplotlib only where the figure is drawn
+
+    print(f"wrote {draw_manoeuvre(rows, Path(args.out))}")
     return 0
