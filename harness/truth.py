@@ -56,6 +56,8 @@ def _lawnmower_truth(out: Path, metrics: dict[str, object], start: float) -> dic
     from auv_npc.vehicles.profile import load_profile
 
     truth = np.load(out / TRUTH_FILE)
+    if truth.ndim != 2 or not len(truth):
+        return None  # no state bundle went out (a short realtime run, a vehicle without a position)
     t = truth[:, 0] - start
     profile = load_profile(str(metrics.get("profile")))
     first = truth[np.argmin(np.abs(t))]
