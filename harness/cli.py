@@ -48,7 +48,7 @@ def add_parsers(sub: Any) -> None:
     _add_demo_parser(sub)
     mavlink_router.add_parser(sub)
     p = sub.add_parser(
-        "bench", help="benchmarks that print figures: control, loop, telemetry, robustness, soak"
+        "bench", help="benchmarks that print figures: control, loop, telemetry, robustness, manoeuvre, soak"
     )
     bench = p.add_subparsers(dest="bench", required=True, metavar="WHAT")
     _add_bench_control_parser(bench)
