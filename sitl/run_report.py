@@ -39,5 +39,6 @@ def sitl_report(s: SitlServer, wall_time: float) -> dict[str, object]:
         "received": dict(s.received),
         "link": {**vars(s.codec.counters), **vars(s.transport.counters)},
         "final_state": {"x": s.state[0], "y": s.state[1], "psi": s.state[2]},
+        "navigation": s.navigation.counts,  # the autopilot's fixes used and refused, DVL samples dropped
         "params": dict(s.sub.params),
     }

@@ -35,8 +35,6 @@ def _noise_problem(values: tuple[float, ...]) -> str | None:
 
 
 def _water_problem(values: tuple[float, ...]) -> str | None:
-    if values and not 2 <= len(values) <= 5:
-        return "takes 2 to 5 numbers: speed m/s, towards deg, turn deg/s, gust m/s, gust time s"
     try:
         water(values, 0)
     except ValueError as exc:

@@ -58,8 +58,9 @@ class ThrustChain:
     def yaw_arm(self) -> float:
         return (self.arm_x + self.arm_y) / math.sqrt(2.0)
 
+    @functools.cached_property
     def directions(self) -> tuple[Wrench4, ...]:
-        """Each motor's wrench per newton of thrust in its positive direction."""
+        """Each motor's wrench per newton of thrust in its positive direction (the geometry, once)."""
         out = []
         for m in FRAMES[self.frame]:
             if m.throttle:
@@ -77,12 +78,7 @@ class ThrustChain:
 
     def wrench(self, sticks: Sticks) -> Wrench4:
         """The body wrench the thrusters give for a MANUAL_CONTROL, in steady state."""
-        return _sum(self.directions(), self.thrusts(sticks))
-
-    def sticks(self, wrench: Wrench4) -> Sticks:
-        """The MANUAL_CONTROL that comes nearest to `wrench` (beyond reach: the translation shortened)."""
-        x, y, r = self.planar_sticks((wrench[0], wrench[1], wrench[2]))
-        return (x, y, self.throttle_stick(wrench[3]), r)
+        return _sum(self.directions, self.thrusts(sticks))
 
     def planar_sticks(self, wrench: Wrench3) -> tuple[int, int, int]:
         """x, y, r for (X, Y, N), with no heave asked (the Heavy's vertical thrusters mix apart).
@@ -125,6 +121,10 @@ class ThrustChain:
     def _horizontal(self) -> tuple[MotorFactors, ...]:
         return tuple(m for m in FRAMES[self.frame] if not m.throttle)
 
+    @functools.cached_property
+    def _horizontal_directions(self) -> tuple[Wrench4, ...]:
+        return tuple(d for m, d in zip(FRAMES[self.frame], self.directions, strict=True) if not m.throttle)
+
     def _fits(self, u: Wrench3) -> bool:
         """Every motor within [-1, 1], and every input within what the pilot gain lets a stick ask."""
         g = self.pilot_gain
@@ -154,11 +154,10 @@ class ThrustChain:
         for _ in range(_NEWTON_STEPS):
             got = [0.0, 0.0, 0.0]
             jac = [[0.0] * 3 for _ in range(3)]
-            for m in motors:
+            for m, along in zip(motors, self._horizontal_directions, strict=True):
                 o = u[0] * m.forward + u[1] * m.lateral + u[2] * m.yaw
                 t = self.curve.thrust_of_output(o, extend=True)
                 k = self.curve.slope(o)
-                along = (m.forward * s, m.lateral * s, m.yaw * arm)
                 mix = (m.forward, m.lateral, m.yaw)
                 for r in range(3):
                     got[r] += t * along[r]
