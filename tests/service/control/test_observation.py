@@ -74,3 +74,28 @@ def test_the_water_stays_within_its_bound() -> None:
         dist[:] = (0.5, 0.5, 0.0)  # far more than any water within 0.2 m/s explains
         observation.observe_current(theta, dist, water, s, 0.05, 2.0, 0.2, 0.5)
     assert math.hypot(*water) <= 0.2 + 1e-12
+
+
+def _ground_acceleration(theta: np.ndarray, s: np.ndarray, water: np.ndarray, dist: np.ndarray) -> np.ndarray:
+    """The model's nu_dot over the ground with V_c held earth-fixed: f(nu_r) + d + d/dt (R^T V_c), and
+    d/dt (R^T V_c) = r (nu_c,v, -nu_c,u, 0) as the hull turns under the water."""
+    u_r, v_r = physics.through_water(s[2], s[3], s[4], water)
+    f = np.array(physics._nu_dot(theta, np.zeros(3), dist, u_r, v_r, s[5], 0.0, 0.0, 0.0))
+    nu_cu, nu_cv = s[3] - u_r, s[4] - v_r
+    return f + s[5] * np.array([nu_cv, -nu_cu, 0.0])
+
+
+def test_a_turning_hull_keeps_its_acceleration_with_the_water_turning_under_it() -> None:
+    """At r = 0.3 rad/s the water's velocity in the body turns with the hull: A's rotation term keeps the
+    model's total as it was, to second order in the step, where leaving it out would not."""
+    theta = _heavy_theta()
+    s = np.array([0.0, 0.0, 0.7, 0.25, 0.05, 0.3, 0.0, 0.0, 0.0])
+    water, dist = np.array([0.05, -0.02]), np.array([0.03, -0.02, 0.0])
+    before = _ground_acceleration(theta, s, water, dist)
+    moved = water.copy()
+    observation.observe_current(theta, dist, moved, s, 0.05, 2.0, 1.5, 0.5)
+    step = moved - water
+    after = _ground_acceleration(theta, s, moved, dist)
+    rotation = 0.3 * np.linalg.norm(step)  # the size of what the rotation term accounts for
+    assert np.linalg.norm(step) > 1e-4
+    assert np.abs(after - before).max() < 0.02 * rotation

@@ -22,10 +22,9 @@ from auv_npc.protocol.telemetry import (
     StateRecord,
     encode,
 )
-from auv_npc.service.control.config import preset
 from auv_npc.service.control.geometry import wrap_angle
 from auv_npc.service.flight.intake import Intake, Verdict
-from auv_npc.service.flight.pilot import Flight, Pilot
+from auv_npc.service.flight.pilot import Flight, Pilot, controller_config
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.telemetry.handoff import (
     CONFIG,
@@ -59,9 +58,9 @@ LINK = {
 def _flights(
     engage: bool, preset_name: str = "default"
 ) -> list[tuple[VehicleState, tuple[float, float, float], Flight]]:
-    pilot = Pilot(
-        preset(preset_name), MissionSpec("paper-circle"), load_profile("infante"), 1, DEFAULT_FULL_SCALE
-    )
+    profile = load_profile("infante")  # with its damping, where the physics presets start learning
+    config = controller_config(preset_name, profile, LAG)
+    pilot = Pilot(config, MissionSpec("paper-circle"), profile, 1, DEFAULT_FULL_SCALE)
     out = []
     for k in range(40):
         t = 0.05 * k
@@ -133,13 +132,14 @@ def _expected(vehicle, wall, state, eta, flight, link, counts):  # type: ignore[
 
 @pytest.mark.parametrize(
     ("engage", "preset_name", "topics"),
-    [(True, "default", 9), (True, "anchored", 8), (False, "default", 5)],  # estimate: physics presets only
+    # estimate: physics presets only; default-current's water is nonzero from its second state on
+    [(True, "default", 9), (True, "default-current", 9), (True, "anchored", 8), (False, "default", 5)],
 )
 def test_records_after_the_hand_off_are_the_records_of_the_flight_byte_for_byte(
     engage: bool, preset_name: str, topics: int
 ) -> None:
     path = scenario("paper-circle").path
-    filtered = innovated = 0
+    filtered = innovated = watered = 0
     for k, (state, eta, flight) in enumerate(_flights(engage, preset_name)):
         wall = 1.7e9 + k / 3.0
         frame, messages = step_frame(path, LAG, wall, state, eta, flight, LINK, loop_dropped=4)
@@ -151,6 +151,8 @@ def test_records_after_the_hand_off_are_the_records_of_the_flight_byte_for_byte(
         estimate = dict(got).get("estimate")
         filtered += estimate is not None and estimate.estimate_std is not None
         innovated += estimate is not None and estimate.innovation is not None
+        watered += estimate is not None and estimate.current not in (None, (0.0, 0.0))
+    assert watered == (39 if preset_name == "default-current" else 0)
     if topics == 9:  # the default's Kalman filter: its covariance from the first state, innovations after it
         assert filtered == 40 and innovated == 39
 
