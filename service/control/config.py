@@ -83,6 +83,9 @@ class PhysicsConfig:
     # carried across the prediction horizon), rad/s; 0 = no current model (and none without the observer)
     current_bandwidth: float = 0.0
     current_bound: float = 1.5  # |V_c| <= bound, m/s
+    # learn y - d_hat, what the disturbance observer has not already taken: a gust's acceleration, which the
+    # loop answers with the command, otherwise reads as a weak thruster and drives g to its bound
+    learn_past_observer: bool = False
     # (extra delay delta, thruster lag T) the identifier's bank weighs, s; the first is where it starts
     timing_candidates: tuple[tuple[float, float], ...] = (
         (0.0, 0.0), (0.0, 0.1), (0.0, 0.2), (0.0, 0.35), (0.0, 0.5),
@@ -243,7 +246,9 @@ PRESETS: dict[str, ControllerConfig] = {
     "default": _DEFAULT,
     # The default with the current model (issue 22): better offline in most current cases, but under dvl-usbl
     # it diverged where the default did not (docs/controller.md, "Current model"), so not the default
-    "default-current": _DEFAULT.replace(physics=dataclasses.replace(_DEFAULT.physics, current_bandwidth=2.0)),
+    "default-current": _DEFAULT.replace(
+        physics=dataclasses.replace(_DEFAULT.physics, current_bandwidth=2.0, learn_past_observer=True)
+    ),
     # The default before the thrust chain (issue 22), kept bit for bit: MANUAL_CONTROL taken as force.
     "default-linear": _DEFAULT.replace(actuators="linear"),
     "anchored": _ANCHORED,

@@ -48,8 +48,9 @@ class PhysicsEngine(Engine):
         self._no_x, self._no_p, self._no_out = np.zeros(6), np.zeros((6, 6)), np.zeros((4, 6))
         self._t_prev: float | None = None
         self._reference: Path = self.path
-        # nu and nu_r at t0, the interval [t0, t1]: the features are learnt at the velocity through the water
-        self._pending: tuple[np.ndarray, np.ndarray, float, float] | None = None
+        # the state, nu_r and d_hat at t0, the interval [t0, t1]: the law learns the motion through the water
+        self._pending: tuple[np.ndarray, np.ndarray, np.ndarray, float, float] | None = None
+        self._observed = np.zeros(3)  # the integral of d_hat since the start (learn_past_observer)
         self._learn_from = -math.inf  # intervals before this (the rejoin's) are not learnt from
         self._catching_up = False  # a restart's catch-up: no learning while it saturates (restart())
         self._learnt = False  # the parameters have learnt from at least one interval
@@ -143,10 +144,19 @@ class PhysicsEngine(Engine):
         """The learning law on the interval the last command closed, and the buffer's bookkeeping."""
         ident = self._identifier
         if self._pending is not None:
-            nu0, rel0, t0, t1 = self._pending
+            s0, rel0, d0, t0, t1 = self._pending
+            c = self.config.physics
             learning = t0 >= self._learn_from
+            nu0, moved, observed = s0[3:6], None, None
+            if c.current_bandwidth > 0.0:  # nu_r under V_c as the observer left it
+                now0 = self._relative(s0)
+                moved, rel0 = rel0, now0
+            if c.learn_past_observer:  # d_hat as it acted over the interval, before this state's update
+                self._observed += d0 * (t1 - t0)
+                observed = self._observed
             relative = (rel0, self._relative(self._state))
-            ident.advance(nu0, self._state[3:6], self._history.window(), t0, t1, learning, relative)
+            window = self._history.window()
+            ident.advance(nu0, self._state[3:6], window, t0, t1, learning, relative, moved, observed)
             self._learnt = self._learnt or learning
             self._theta_norm = ident.model.theta_norm
             self._pending = None
@@ -156,6 +166,7 @@ class PhysicsEngine(Engine):
     def _start(self, t: float, z: np.ndarray, state_age: float) -> Estimate | None:
         """The first state: everything starts from it."""
         self._state[:6] = z
+        self._observed[:] = 0.0  # y's filter starts again at rest on z
         self._identifier.start(z[3:6], self._relative(z))
         if self.config.rejoin_s > 0.0:
             rejoin = self._rejoin(t + state_age, z)
@@ -173,7 +184,7 @@ class PhysicsEngine(Engine):
         model = self._identifier.model
         state = self._state
         state[6:] = model.wrench  # the thrusters' wrench at t0 under the chosen timing
-        self._pending = (state[3:6].copy(), self._relative(state), t0, t)
+        self._pending = (state[:6].copy(), self._relative(state), self._dist.copy(), t0, t)
         # under an extra delay the commands acting over [t0, t) are the buffer's over [t0 - delta, t - delta)
         commands, durations = self._history.segments(t0 - model.delay, t - model.delay, self.config.ts)
         c = self.config.physics

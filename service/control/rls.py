@@ -137,11 +137,11 @@ class PhysicsIdentifier:
         return self._score.copy()
 
     def start(self, nu: np.ndarray, relative: np.ndarray | None = None) -> None:
-        """The filters start at rest on the first state (F nu = nu, F phi = phi(nu_r), no wrench); nu_r, the
-        velocity through the water, is nu itself unless given."""
+        """The filters start at rest on the first state (F nu_r = nu_r, F phi = phi(nu_r), no wrench); nu_r,
+        the velocity through the water, is nu itself unless given."""
         rel = nu if relative is None else relative
         self._filters[:] = 0.0
-        self._filters[:3] = nu
+        self._filters[:3] = rel
         self._filters[3 : 3 + N_FEATURES] = features(rel[0], rel[1], rel[2])
         self._slow[:] = self._filters
         self._slow[:3] = 0.0  # the slow part of y (an acceleration): none at rest
@@ -160,16 +160,30 @@ class PhysicsIdentifier:
         t1: float,
         learn: bool = True,
         relative: tuple[np.ndarray, np.ndarray] | None = None,
+        moved_from: np.ndarray | None = None,
+        observed: np.ndarray | None = None,
     ) -> None:
         """Learn from one interval [t0, t1]: velocity nu0 -> nu1 under the commands the delay buffer
-        (active-from times, commands) says acted, under each timing hypothesis; the features at the mean of
-        `relative` (nu_r at t0 and t1, the velocity through the water; nu itself unless given). `learn=False`
-        runs the filters through the interval and leaves the parameters and the bank's scores as they are."""
+        (active-from times, commands) says acted, under each timing hypothesis. With `relative` (nu_r at t0
+        and t1 under the water as it is at t1), both sides are of the motion through the water: y from nu_r,
+        the features at its mean; `moved_from` is nu_r at t0 under V_c before the observer's last step: the
+        step is taken into the filters as if the water had always moved so (a step of the estimate is no
+        acceleration). `observed` (the
+        integral of d_hat since the start) comes off y's input: y = F s (nu_r - int d_hat) = F (nu_r_dot -
+        d_hat), what the disturbance observer has not taken. `learn=False` runs the filters through the
+        interval and leaves the parameters and the bank's scores as they are."""
         settings = self._settings if learn else self._frozen
-        mid = 0.5 * (nu0 + nu1) if relative is None else 0.5 * (relative[0] + relative[1])
+        if relative is None:
+            mid, end = 0.5 * (nu0 + nu1), nu1
+        else:
+            mid, end = 0.5 * (relative[0] + relative[1]), relative[1]
+            if observed is not None:
+                end = end - observed
+            if moved_from is not None:  # F phi is left to follow: its step is a step of the regressor
+                self._filters[:3] += relative[0] - moved_from
         errors = advance_bank(
             self._vartheta, self._p, self._filters, self._slow, self._wrench, self._score, self._timings,
-            self._im, nu1, mid, buffer[0], buffer[1], t0, t1, settings, self._bounds,
+            self._im, end, mid, buffer[0], buffer[1], t0, t1, settings, self._bounds,
         )  # fmt: skip
         self.last_error = errors[self._best]
         self._choose()

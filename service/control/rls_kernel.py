@@ -78,8 +78,8 @@ def filtered_signals(
     h: float,
 ) -> np.ndarray:  # pragma: no cover - compiled
     """Advance the filters over one interval, in place, and return (y, F phi, F (w / M) per hypothesis): y
-    from nu over the ground at t1, phi at `mid`, the interval's mean velocity through the water (the
-    current observer's V_c moves nu_r in steps, which differenced would be accelerations that never were)."""
+    from nu1, the velocity at t1 (rls.advance says which: nu, or nu_r and less the integral of d_hat), phi
+    at `mid`, the interval's mean velocity through the water."""
     gain = 1.0 - math.exp(-a * h)
     new = filters.copy()
     for i in range(3):

@@ -1,6 +1,10 @@
+import dataclasses
 import math
 
-from auv_npc.harness.bench_manoeuvre import _row, lawnmower, markdown, steps
+from auv_npc.harness.bench_manoeuvre import PROFILE, WATER, _row, lawnmower, markdown, steps, transient_errors
+from auv_npc.harness.commands import offline_config
+from auv_npc.harness.offline import PlantOptions, simulate
+from auv_npc.sitl.navigation import NavigationSensors
 
 
 def test_the_lawnmower_is_scored_after_its_first_leg_in_turns_and_straights() -> None:
@@ -41,4 +45,20 @@ def test_the_current_model_pays_on_a_tethered_vehicle_in_moving_water() -> None:
     horizon (default-current) against d_hat held in the body frame (default)."""
     current, body_fixed = (_row(p, "chain + tether + water", 2.0) for p in ("default-current", "default"))
     assert current["diverged_at_s"] is None and body_fixed["diverged_at_s"] is None
-    assert current["rms_position_m"] < 0.8 * body_fixed["rms_position_m"]  # measured 0.265 and 0.365 m
+    assert current["rms_position_m"] < 0.6 * body_fixed["rms_position_m"]  # measured 0.172 and 0.365 m
+
+
+def test_learning_past_the_observer_keeps_the_gusts_out_of_the_input_gains() -> None:
+    """The Heavy's lawnmower on dvl-usbl, the ArduSub chain and the turning, gusting current, d = 0.5 s (seed
+    0): the loop answers each gust with the command, so learning y itself reads a weak thruster, drives the
+    surge gain to its bound and diverges; learning y - d_hat flies it."""
+    plant = PlantOptions(
+        profile=PROFILE, actuators="ardusub", water=WATER, navigation=NavigationSensors(kind="dvl-usbl")
+    )
+    scenario, reference = lawnmower()
+    scenario = dataclasses.replace(scenario, delay=0.5)
+    config = offline_config("default-current", 0.5, profile=PROFILE)
+    past = simulate("default-current", config, scenario, plant=plant)
+    itself = config.replace(physics=dataclasses.replace(config.physics, learn_past_observer=False))
+    assert past.diverged_at is None and transient_errors(past, reference)["rms_position_m"] < 0.2  # 0.128 m
+    assert simulate("default-current", itself, scenario, plant=plant).diverged_at is not None

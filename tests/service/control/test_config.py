@@ -42,7 +42,9 @@ def test_the_default_is_the_robust_design() -> None:
     assert (d.lambda1, d.k_r) == (1.0, 2.0)
     assert d.saturation == (2000.0, 2000.0, 2000.0)
     assert d.physics.current_bandwidth == 0  # the current model is default-current's (issue 22)
-    assert PRESETS["default-current"] == d.replace(physics=PhysicsConfig(current_bandwidth=2.0))
+    assert PRESETS["default-current"] == d.replace(
+        physics=PhysicsConfig(current_bandwidth=2.0, learn_past_observer=True)
+    )
     assert PRESETS["default-linear"] == d.replace(actuators="linear")
 
 

@@ -121,8 +121,12 @@ def test_a_restarts_saturated_catch_up_is_not_learnt_from() -> None:
 import numpy as np  # noqa: E402
 
 from auv_npc.service.control import physics  # noqa: E402
+from auv_npc.service.control.config import Damping  # noqa: E402
 from auv_npc.sitl.dynamics import InfanteParams  # noqa: E402
+from auv_npc.vehicles.profile import load_profile  # noqa: E402
 from tests.service.control.test_physics import infante_theta  # noqa: E402
+
+PAIR = ("default-current", "default")
 
 
 def _inputs(n: int) -> list[tuple[float, tuple, tuple]]:
@@ -222,16 +226,26 @@ def test_the_prediction_error_feedback_removes_a_constant_disturbance() -> None:
     # the current model's cost: on the circle it takes the offset, turning with the hull, for a current
     # that turns, and chases it (docs/controller.md, "Current model")
     as_current = _fly_physics_plant(preset("default-current", estimator=None), offset, 150.0)[2000:]
-    assert 1e-6 < np.sqrt(np.mean(as_current**2)) < 0.005  # measured 0.0011 m
+    assert 1e-6 < np.sqrt(np.mean(as_current**2)) < 0.005  # measured 0.0044 m (0.0011 m learning y itself)
+
+
+def _in_water(config) -> float:  # type: ignore[no-untyped-def]
+    """RMS position after 100 s on the features' own plant in water at 0.2 m/s north."""
+    return float(np.sqrt(np.mean(_fly_physics_plant(config, np.zeros(3), 200.0, (0.2, 0.0))[2000:] ** 2)))
 
 
 def test_the_current_model_carries_the_water_across_the_horizon() -> None:
-    """Water moving at 0.2 m/s north on the features' own plant at d = 4 s: the current observer finds it,
-    and the prediction that carries it tracks better than d_hat held in the body frame."""
-    errors = {}
-    for name in ("default-current", "default"):
-        config = preset(name, estimator=None, delay=4.0)
-        errors[name] = np.sqrt(
-            np.mean(_fly_physics_plant(config, np.zeros(3), 200.0, (0.2, 0.0))[2000:] ** 2)
-        )
-    assert errors["default-current"] < 0.5 * errors["default"], errors  # measured 0.052 and 0.116 m
+    """Water moving at 0.2 m/s north on the features' own plant at d = 4 s, the learning starting from the
+    profile's damping as the service's does: the current observer finds the water, and the prediction that
+    carries it tracks better than d_hat held in the body frame."""
+    damping = Damping.from_coefficients(load_profile("infante").planar_coefficients())
+    errors = {name: _in_water(preset(name, estimator=None, delay=4.0, damping=damping)) for name in PAIR}
+    assert errors["default-current"] < 0.5 * errors["default"], errors  # measured 0.036 and 0.097 m
+
+
+def test_learning_past_the_observer_costs_a_model_learnt_from_nothing() -> None:
+    """Without a damping to start from, d_hat holds the missing drag a while before the learning can, and
+    y - d_hat leaves the learning less to learn from (docs/controller.md, "Learning past the observer")."""
+    config = preset("default-current", estimator=None, delay=4.0)
+    plain = config.replace(physics=replace(config.physics, learn_past_observer=False))
+    assert _in_water(plain) < 0.5 * _in_water(config)  # measured 0.051 and 0.149 m

@@ -25,8 +25,12 @@ def _learn(
     noise: float = 0.0,
     seed: int = 0,
     damping: Damping | None = None,
+    answered: float = 0.0,
+    past_observer: bool = False,
 ) -> PhysicsIdentifier:
-    """Fly the features' own model (fine RK4 steps) under random held commands and learn from it."""
+    """Fly the features' own model (fine RK4 steps) under random held commands and learn from it. `answered`:
+    a disturbance takes back that share of each command's acceleration; `past_observer`: d_hat has it
+    exactly, and the learning is given its integral."""
     rng = np.random.default_rng(seed)
     ident = PhysicsIdentifier(config, INFANTE_INERTIA, TS, 1.0, damping)
     history = CommandHistory(0.0)
@@ -35,7 +39,7 @@ def _learn(
     nu_seen = state[3:6].copy()
     ident.start(nu_seen)
     plant_history = CommandHistory(delay)  # what the plant obeys: the same commands, `delay` later
-    command = np.zeros(3)
+    command, observed = np.zeros(3), np.zeros(3)
     for k in range(round(seconds / TS)):
         t = k * TS
         if k % 30 == 0:
@@ -44,10 +48,16 @@ def _learn(
         plant_history.record(t, tuple(command))
         commands, durations = plant_history.segments(t, t + TS, TS / 5)
         nxt = np.empty(9)
-        physics.rollout(theta, gim, np.zeros(3), lag, np.zeros(2), state, commands, durations, nxt)
+        disturbance = -answered * gim * command
+        physics.rollout(theta, gim, disturbance, lag, np.zeros(2), state, commands, durations, nxt)
         state = nxt
         nu_next = state[3:6] + rng.standard_normal(3) * noise
-        ident.advance(nu_seen, nu_next, history.window(), t, t + TS)
+        if past_observer:
+            observed += disturbance * TS
+            relative = (nu_seen, nu_next)
+            ident.advance(nu_seen, nu_next, history.window(), t, t + TS, True, relative, None, observed)
+        else:
+            ident.advance(nu_seen, nu_next, history.window(), t, t + TS)
         history.forget_before(t - 1.0)
         plant_history.forget_before(t - 1.0)
         nu_seen = nu_next
@@ -154,3 +164,29 @@ def test_an_interval_not_learnt_from_moves_the_filters_and_nothing_else() -> Non
     assert not np.array_equal(before[3], after[3])  # the filters ran through the interval
     ident.advance(np.array([0.4, 0.05, 0.01]), np.array([0.5, 0.1, 0.02]), history.window(), 20.05, 20.1)
     assert not np.array_equal(before[0], ident._vartheta)  # and learning goes on from there
+
+
+def test_what_the_observer_has_taken_does_not_reach_the_gains() -> None:
+    """A disturbance that takes back 40 % of every command's acceleration (as the loop's answer to a gust
+    does): learnt from y itself it reads as thrusters at 0.6; given d_hat's integral, the gains stay the
+    plant's."""
+    theta = infante_theta(InfanteParams())
+    itself = _learn(PhysicsConfig(), theta, np.ones(3), 200.0, answered=0.4)
+    past = _learn(PhysicsConfig(), theta, np.ones(3), 200.0, answered=0.4, past_observer=True)
+    np.testing.assert_allclose(itself.model.gains, 0.6, atol=0.03)  # measured 0.603, 0.610 and 0.621
+    np.testing.assert_allclose(past.model.gains, 1.0, atol=0.01)  # measured 1.000, 1.000 and 0.994
+
+
+def test_a_step_of_the_water_estimate_is_no_acceleration() -> None:
+    """V_c moved by the observer changes nu_r at once: the filter takes the step as if the water had always
+    moved so, and y's filter stays at rest where it would otherwise read 0.1 m/s^2 that never were."""
+    then, now = np.array([0.3, 0.0, 0.0]), np.array([0.2, 0.05, 0.0])  # nu_r before and after V_c's step
+    history = CommandHistory(0.0)
+    history.record(0.0, (0.0, 0.0, 0.0))
+    rested, jumped = (PhysicsIdentifier(PhysicsConfig(), INFANTE_INERTIA, TS, 1.0) for _ in range(2))
+    for ident, moved_from in ((rested, then), (jumped, None)):
+        ident.start(np.array([0.3, 0.0, 0.0]), then)
+        ident.advance(then, then, history.window(), 0.0, TS, True, (now, now), moved_from)
+    np.testing.assert_array_equal(rested._filters[:3], now)
+    phantom = (jumped._filters[:3] - then) / TS  # y of the interval: F s nu_r
+    assert abs(phantom[0]) > 0.09 and abs(rested.last_error[0]) < abs(jumped.last_error[0])
