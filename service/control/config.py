@@ -244,8 +244,9 @@ _DEFAULT = ControllerConfig(
 
 PRESETS: dict[str, ControllerConfig] = {
     "default": _DEFAULT,
-    # The default with the current model (issue 22): better offline in most current cases, but under dvl-usbl
-    # it diverged where the default did not (docs/controller.md, "Current model"), so not the default
+    # The default with the current model and learning past the observer (issue 22): better on the Heavy in
+    # a current, no divergence measured; not the default, as INFANTE's everything at once is no better
+    # (docs/controller.md, "Why it is not the default (yet)")
     "default-current": _DEFAULT.replace(
         physics=dataclasses.replace(_DEFAULT.physics, current_bandwidth=2.0, learn_past_observer=True)
     ),

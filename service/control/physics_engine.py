@@ -7,8 +7,8 @@ law (24)-(28), and the learning law after the command. docs/controller.md, "The 
                     V_c     += what of d_hat an earth-fixed current explains     (current observer)
                     xi_p     = model rollout of the estimate over [t, t + d + age)  (anchored predictor)
                     tau_bar  = law at xi_p against the (rejoin) reference, with M / g
-    learn():        RLS on the interval [t_prev, t] (filtered regressors of nu_r = nu - R^T V_c), forget the
-                    superseded commands
+    learn():        RLS on the interval [t_prev, t] (filtered regressors of nu_r = nu - R^T V_c; less d_hat
+                    with learn_past_observer), forget the superseded commands
 """
 
 from __future__ import annotations

@@ -53,18 +53,25 @@ def test_bluerov2_lawnmower_at_half_a_second_of_delay_holds_track_and_depth(tmp_
     assert (tmp_path / "latest" / "mission.png").stat().st_size > 10_000
 
 
-def test_bluerov2_lawnmower_on_the_full_fidelity_plant_holds_track_on_the_truth(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("delay", "preset"),
+    # cross-track measured 0.089 m (d = 0.5 s, default) and 0.129 m (d = 2 s, default-current: default's
+    # 0.159 m there is over the target)
+    [("0.5", "default"), ("2", "default-current")],
+)
+def test_bluerov2_lawnmower_on_the_full_fidelity_plant_holds_track_on_the_truth(
+    tmp_path: Path, delay: str, preset: str
+) -> None:
     """Issue 22: ArduSub's thrust chain, a 0.15 m/s current turning with gusts, and navigation on a DVL, a
-    biased compass and late USBL fixes with outliers. Scored where the vehicle really was."""
+    biased compass and late USBL fixes with outliers. Scored where the vehicle really was, after the first
+    leg, turns included."""
     world = ["--water", "0.15", "0", "0.225", "0.05", "10", "--navigation", "dvl-usbl"]
-    metrics, sitl = _lockstep(
-        tmp_path, [*ROV, "--start", "0", "0", "0", *world], [*ROV, "--mission", "lawnmower"]
-    )
+    rov = ["--profile", "bluerov2-heavy", "--delay", delay]
+    serve = [*rov, "--mission", "lawnmower", "--preset", preset]
+    metrics, sitl = _lockstep(tmp_path, [*rov, "--start", "0", "0", "0", *world], serve)
     assert metrics["stop_reason"].startswith("mission flown to its end") and sitl["missed_deadlines"] == 0
     assert metrics["events"]["usbl_fixes"] == 1  # the service fused the raw fixes
-    assert (
-        metrics["truth_rms_cross_track_m"] <= 0.15
-    )  # after the first leg, turns included (0.089 m measured)
+    assert metrics["truth_rms_cross_track_m"] <= 0.15
     assert metrics["truth_rms_depth_error_m"] <= 0.10
 
 
