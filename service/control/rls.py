@@ -93,7 +93,7 @@ class PhysicsIdentifier:
         self._wrench = np.zeros((k, 3))  # each hypothesis' thruster wrench now
         self._score = np.zeros(k)
         self._best = 0
-        self._filters = np.zeros(3 + N_FEATURES + 3 * k)  # F nu, F phi, F (w_T / M) per hypothesis
+        self._filters = np.zeros(3 + N_FEATURES + 3 * k)  # F nu (see advance), F phi, F (w_T / M) each
         self._slow = np.zeros(3 + N_FEATURES + 3 * k)  # what the high-pass takes out, of y and the rest
         self._settings = np.array(
             [

@@ -124,7 +124,8 @@ def advance_bank(
 ) -> np.ndarray:  # pragma: no cover - compiled
     """One interval [t0, t1] of learning for every timing hypothesis, in place; the errors e of each (rows).
 
-    filters = (F nu (3), F phi (9), F (w / M) (3 per hypothesis)) and slow the same for the high-pass;
+    filters = (F nu (3; rls.advance says which nu), F phi (9), F (w / M) (3 per hypothesis)) and slow the same
+    for the high-pass;
     settings = (a, b, lambda, trace bound, dead-zone, score memory, max step); (active_from, sent) the delay
     buffer.
     """

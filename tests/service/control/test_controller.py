@@ -245,7 +245,8 @@ def test_the_current_model_carries_the_water_across_the_horizon() -> None:
 
 def test_learning_past_the_observer_costs_a_model_learnt_from_nothing() -> None:
     """Without a damping to start from, d_hat holds the missing drag a while before the learning can, and
-    y - d_hat leaves the learning less to learn from (docs/controller.md, "Learning past the observer")."""
+    y - d_hat leaves the learning less to learn from: then worse than default too (0.116 m). The service
+    starts from the profile's damping (docs/controller.md, "Learning past the observer")."""
     config = preset("default-current", estimator=None, delay=4.0)
     plain = config.replace(physics=replace(config.physics, learn_past_observer=False))
     assert _in_water(plain) < 0.5 * _in_water(config)  # measured 0.051 and 0.149 m
