@@ -147,16 +147,15 @@ class PhysicsEngine(Engine):
             s0, rel0, d0, t0, t1 = self._pending
             c = self.config.physics
             learning = t0 >= self._learn_from
-            nu0, moved, observed = s0[3:6], None, None
+            nu0, moved_from, observed = s0[3:6], None, None
             if c.current_bandwidth > 0.0:  # nu_r under V_c as the observer left it
-                now0 = self._relative(s0)
-                moved, rel0 = rel0, now0
+                moved_from, rel0 = rel0, self._relative(s0)
             if c.learn_past_observer:  # d_hat as it acted over the interval, before this state's update
                 self._observed += d0 * (t1 - t0)
                 observed = self._observed
             relative = (rel0, self._relative(self._state))
             window = self._history.window()
-            ident.advance(nu0, self._state[3:6], window, t0, t1, learning, relative, moved, observed)
+            ident.advance(nu0, self._state[3:6], window, t0, t1, learning, relative, moved_from, observed)
             self._learnt = self._learnt or learning
             self._theta_norm = ident.model.theta_norm
             self._pending = None

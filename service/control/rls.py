@@ -168,10 +168,9 @@ class PhysicsIdentifier:
         and t1 under the water as it is at t1), both sides are of the motion through the water: y from nu_r,
         the features at its mean; `moved_from` is nu_r at t0 under V_c before the observer's last step: the
         step is taken into the filters as if the water had always moved so (a step of the estimate is no
-        acceleration). `observed` (the
-        integral of d_hat since the start) comes off y's input: y = F s (nu_r - int d_hat) = F (nu_r_dot -
-        d_hat), what the disturbance observer has not taken. `learn=False` runs the filters through the
-        interval and leaves the parameters and the bank's scores as they are."""
+        acceleration). `observed` (the integral of d_hat since the start) comes off y's input: y = F s (nu_r
+        - int d_hat) = F (nu_r_dot - d_hat), what the disturbance observer has not taken. `learn=False` runs
+        the filters through the interval and leaves the parameters and the bank's scores as they are."""
         settings = self._settings if learn else self._frozen
         if relative is None:
             mid, end = 0.5 * (nu0 + nu1), nu1
