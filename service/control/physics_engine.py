@@ -147,15 +147,14 @@ class PhysicsEngine(Engine):
             s0, rel0, d0, t0, t1 = self._pending
             c = self.config.physics
             learning = t0 >= self._learn_from
-            nu0, moved_from, observed = s0[3:6], None, None
+            moved_from, observed = None, None
             if c.current_bandwidth > 0.0:  # nu_r under V_c as the observer left it
                 moved_from, rel0 = rel0, self._relative(s0)
             if c.learn_past_observer:  # d_hat as it acted over the interval, before this state's update
                 self._observed += d0 * (t1 - t0)
                 observed = self._observed
-            relative = (rel0, self._relative(self._state))
-            window = self._history.window()
-            ident.advance(nu0, self._state[3:6], window, t0, t1, learning, relative, moved_from, observed)
+            rel1 = self._relative(self._state)
+            ident.advance(rel0, rel1, self._history.window(), t0, t1, learning, moved_from, observed)
             self._learnt = self._learnt or learning
             self._theta_norm = ident.model.theta_norm
             self._pending = None
@@ -165,8 +164,7 @@ class PhysicsEngine(Engine):
     def _start(self, t: float, z: np.ndarray, state_age: float) -> Estimate | None:
         """The first state: everything starts from it."""
         self._state[:6] = z
-        self._observed[:] = 0.0  # y's filter starts again at rest on z
-        self._identifier.start(z[3:6], self._relative(z))
+        self._identifier.start(self._relative(z))
         if self.config.rejoin_s > 0.0:
             rejoin = self._rejoin(t + state_age, z)
             self._reference = rejoin

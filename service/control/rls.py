@@ -136,13 +136,12 @@ class PhysicsIdentifier:
     def scores(self) -> np.ndarray:
         return self._score.copy()
 
-    def start(self, nu: np.ndarray, relative: np.ndarray | None = None) -> None:
-        """The filters start at rest on the first state (F nu_r = nu_r, F phi = phi(nu_r), no wrench); nu_r,
-        the velocity through the water, is nu itself unless given."""
-        rel = nu if relative is None else relative
+    def start(self, nu: np.ndarray) -> None:
+        """The filters start at rest on the first state (F nu = nu, F phi = phi(nu), no wrench); nu is the
+        velocity the hydrodynamics see (through the water: nu_r, with a current model)."""
         self._filters[:] = 0.0
-        self._filters[:3] = rel
-        self._filters[3 : 3 + N_FEATURES] = features(rel[0], rel[1], rel[2])
+        self._filters[:3] = nu
+        self._filters[3 : 3 + N_FEATURES] = features(nu[0], nu[1], nu[2])
         self._slow[:] = self._filters
         self._slow[:3] = 0.0  # the slow part of y (an acceleration): none at rest
 
@@ -159,27 +158,22 @@ class PhysicsIdentifier:
         t0: float,
         t1: float,
         learn: bool = True,
-        relative: tuple[np.ndarray, np.ndarray] | None = None,
         moved_from: np.ndarray | None = None,
         observed: np.ndarray | None = None,
     ) -> None:
         """Learn from one interval [t0, t1]: velocity nu0 -> nu1 under the commands the delay buffer
-        (active-from times, commands) says acted, under each timing hypothesis. With `relative` (nu_r at t0
-        and t1 under the water as it is at t1), both sides are of the motion through the water: y from nu_r,
-        the features at its mean; `moved_from` is nu_r at t0 under V_c before the observer's last step: the
-        step is taken into the filters as if the water had always moved so (a step of the estimate is no
-        acceleration). `observed` (the integral of d_hat since the start) comes off y's input: y = F s (nu_r
-        - int d_hat) = F (nu_r_dot - d_hat), what the disturbance observer has not taken. `learn=False` runs
-        the filters through the interval and leaves the parameters and the bank's scores as they are."""
+        (active-from times, commands) says acted, under each timing hypothesis; y from nu1, the features at
+        the interval's mean. nu is the velocity the hydrodynamics see (nu_r with a current model, both ends
+        under the water as it is at t1). `moved_from` is nu_r at t0 under V_c before the observer's last
+        step: the step is taken into y's filter as if the water had always moved so (a step of the estimate
+        is no acceleration). `observed` (the integral of d_hat since the start) comes off y's input: y = F s
+        (nu_r - int d_hat) = F (nu_r_dot - d_hat), what the disturbance observer has not taken.
+        `learn=False` runs the filters through the interval and leaves the parameters and the bank's scores
+        as they are."""
         settings = self._settings if learn else self._frozen
-        if relative is None:
-            mid, end = 0.5 * (nu0 + nu1), nu1
-        else:
-            mid, end = 0.5 * (relative[0] + relative[1]), relative[1]
-            if observed is not None:
-                end = end - observed
-            if moved_from is not None:  # F phi is left to follow: its step is a step of the regressor
-                self._filters[:3] += relative[0] - moved_from
+        mid, end = 0.5 * (nu0 + nu1), nu1 if observed is None else nu1 - observed
+        if moved_from is not None:  # F phi is left to follow: its step is a step of the regressor
+            self._filters[:3] += nu0 - moved_from
         errors = advance_bank(
             self._vartheta, self._p, self._filters, self._slow, self._wrench, self._score, self._timings,
             self._im, end, mid, buffer[0], buffer[1], t0, t1, settings, self._bounds,

@@ -52,12 +52,9 @@ def _learn(
         physics.rollout(theta, gim, disturbance, lag, np.zeros(2), state, commands, durations, nxt)
         state = nxt
         nu_next = state[3:6] + rng.standard_normal(3) * noise
-        if past_observer:
-            observed += disturbance * TS
-            relative = (nu_seen, nu_next)
-            ident.advance(nu_seen, nu_next, history.window(), t, t + TS, True, relative, None, observed)
-        else:
-            ident.advance(nu_seen, nu_next, history.window(), t, t + TS)
+        observed += disturbance * TS
+        given = observed if past_observer else None
+        ident.advance(nu_seen, nu_next, history.window(), t, t + TS, observed=given)
         history.forget_before(t - 1.0)
         plant_history.forget_before(t - 1.0)
         nu_seen = nu_next
@@ -185,8 +182,8 @@ def test_a_step_of_the_water_estimate_is_no_acceleration() -> None:
     history.record(0.0, (0.0, 0.0, 0.0))
     rested, jumped = (PhysicsIdentifier(PhysicsConfig(), INFANTE_INERTIA, TS, 1.0) for _ in range(2))
     for ident, moved_from in ((rested, then), (jumped, None)):
-        ident.start(np.array([0.3, 0.0, 0.0]), then)
-        ident.advance(then, then, history.window(), 0.0, TS, True, (now, now), moved_from)
+        ident.start(then)
+        ident.advance(now, now, history.window(), 0.0, TS, True, moved_from)
     np.testing.assert_array_equal(rested._filters[:3], now)
     phantom = (jumped._filters[:3] - then) / TS  # y of the interval: F s nu_r
     assert abs(phantom[0]) > 0.09 and abs(rested.last_error[0]) < abs(jumped.last_error[0])
