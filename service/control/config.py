@@ -83,6 +83,9 @@ class PhysicsConfig:
     # carried across the prediction horizon), rad/s; 0 = no current model (and none without the observer)
     current_bandwidth: float = 0.0
     current_bound: float = 1.5  # |V_c| <= bound, m/s
+    # the share of each velocity innovation (surge, sway) taken as a step of V_c, the rest left to d_hat: a
+    # gust carries the hull at once, which d_hat would read as an acceleration (with current_bandwidth > 0)
+    current_share: float = 0.0
     # learn y - d_hat, what the disturbance observer has not already taken: a gust's acceleration, which the
     # loop answers with the command, otherwise reads as a weak thruster and drives g to its bound
     learn_past_observer: bool = False
@@ -102,7 +105,7 @@ class PhysicsConfig:
             self,
             ("regressor_highpass", "dead_zone", "observer_bandwidth", "disturbance_bound", "lag_score_time"),
         )
-        _require_finite(self, ("current_bandwidth", "current_bound"))
+        _require_finite(self, ("current_bandwidth", "current_bound", "current_share"))
         if not 0.0 < self.forgetting <= 1.0:
             raise ValueError(f"forgetting factor must be in (0, 1], got {self.forgetting}")
         if min(self.p0_drift, self.p0_gain, self.p_trace_max, self.theta_bound) <= 0:
@@ -129,6 +132,8 @@ class PhysicsConfig:
                 f"current_bandwidth must be >= 0 and current_bound > 0, got {self.current_bandwidth} and "
                 f"{self.current_bound}"
             )
+        if not 0.0 <= self.current_share < 1.0:
+            raise ValueError(f"current_share must be in [0, 1), got {self.current_share}")
 
 
 @dataclass(frozen=True)
@@ -248,7 +253,9 @@ PRESETS: dict[str, ControllerConfig] = {
     # a current, no divergence measured; not the default, as INFANTE's everything at once is no better
     # (docs/controller.md, "Why it is not the default (yet)")
     "default-current": _DEFAULT.replace(
-        physics=dataclasses.replace(_DEFAULT.physics, current_bandwidth=2.0, learn_past_observer=True)
+        physics=dataclasses.replace(
+            _DEFAULT.physics, current_bandwidth=2.0, learn_past_observer=True, current_share=0.3
+        )
     ),
     # The default before the thrust chain (issue 22), kept bit for bit: MANUAL_CONTROL taken as force.
     "default-linear": _DEFAULT.replace(actuators="linear"),

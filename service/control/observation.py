@@ -4,8 +4,9 @@ the water's velocity V_c, and the one compiled call that brings the estimate to 
 d_hat is body-fixed and held over the prediction horizon; a current is not body-fixed: its effect turns
 with the heading and grows with the speed through the water. The current observer (preset default-current)
 moves what of d_hat an earth-fixed water velocity explains into V_c, at L_c = 2 rad/s on the Heavy (four
-times d_hat's own bandwidth), which the rollout carries across the horizon (physics.rollout).
-docs/controller.md, "Current model".
+times d_hat's own bandwidth), which the rollout carries across the horizon (physics.rollout). It also takes
+a share of each velocity innovation as a step of the water itself: a gust carries the hull with it at once.
+docs/controller.md, "Current model" and "A gust moves the hull at once".
 """
 
 from __future__ import annotations
@@ -108,6 +109,30 @@ def observe_current(
         dist[i] = min(max(dist[i] - (a[i, 0] * dn + a[i, 1] * de), -dist_bound), dist_bound)
 
 
+@compiled
+def observe_water_step(
+    water: np.ndarray, correction: np.ndarray, heading: float, share: float, bound: float
+) -> None:  # pragma: no cover - compiled
+    """Take the share of the velocity innovation's surge and sway as a step of V_c, in place:
+
+        V_c += share R(psi) (du, dv),   |V_c| <= bound,   correction -= R(psi)^T (what V_c moved)
+
+    A gust carries a neutrally buoyant hull with it at once: its velocity over the ground steps while nu_r
+    does not, so the innovation is the water's velocity, not an acceleration. Fed whole to d_hat, a step
+    reads as an acceleration held across the horizon, on top of the step the state already carries.
+    """
+    c, sn = math.cos(heading), math.sin(heading)
+    du, dv = share * correction[0], share * correction[1]
+    new_n, new_e = water[0] + c * du - sn * dv, water[1] + sn * du + c * dv
+    speed = math.hypot(new_n, new_e)
+    if speed > bound:
+        new_n, new_e = new_n * bound / speed, new_e * bound / speed
+    dn, de = new_n - water[0], new_e - water[1]
+    water[0], water[1] = new_n, new_e
+    correction[0] -= c * dn + sn * de
+    correction[1] -= -sn * dn + c * de
+
+
 # The same arguments as `rollout`, deliberately: kernels take plain arrays and floats, positionally.
 @compiled
 def observe(
@@ -130,14 +155,16 @@ def observe(
     bound: float,
     current_bandwidth: float,
     current_bound: float,
+    current_share: float,
     innovation: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
     """One observation, in place and in one call (the critical path's bookkeeping, fused):
 
     prior = the model rolled out from `state` (at t0) through the commands acting until t; the estimate at t
     = the Kalman update of prior with z (`filtered`; the estimator's `fuse` on its buffers), else z itself;
-    innovation = z - prior (heading wrapped); d_hat fed with the estimate's one-step prediction error, and
-    then, with L_c > 0, some of it moved into V_c. `state` becomes the estimate at t (and the modelled
+    innovation = z - prior (heading wrapped); with L_c > 0, the share `current_share` of the estimate's
+    one-step velocity error taken as a step of V_c; d_hat fed with the rest, and then, with L_c > 0, some of
+    d_hat moved into V_c. `state` becomes the estimate at t (and the modelled
     thruster wrench then).
     """
     prior = np.empty(9)
@@ -165,6 +192,8 @@ def observe(
         correction = np.empty(3)
         for i in range(3):
             correction[i] = state[3 + i] - prior[3 + i]
+        if current_bandwidth > 0.0 and current_share > 0.0:
+            observe_water_step(water, correction, state[2], current_share, current_bound)
         observe_disturbance(dist, correction, h, bandwidth, bound)
         if current_bandwidth > 0.0:
             observe_current(theta, dist, water, state, h, current_bandwidth, current_bound, bound)

@@ -191,13 +191,14 @@ class PhysicsEngine(Engine):
             observation.observe(
                 model.theta, model.gain_over_inertia, self._dist, model.lag, self._water, state, commands,
                 durations, z, True, x, p, qc, r, out, c.observer_bandwidth, c.disturbance_bound,
-                c.current_bandwidth, c.current_bound, innovation,
+                c.current_bandwidth, c.current_bound, c.current_share, innovation,
             )  # fmt: skip
             return self._estimator.fused(t), tuple(innovation.tolist())
         observation.observe(
             model.theta, model.gain_over_inertia, self._dist, model.lag, self._water, state, commands,
             durations, z, False, self._no_x, self._no_p, self._no_x, self._no_x, self._no_out,
-            c.observer_bandwidth, c.disturbance_bound, c.current_bandwidth, c.current_bound, innovation,
+            c.observer_bandwidth, c.disturbance_bound, c.current_bandwidth, c.current_bound, c.current_share,
+            innovation,
         )  # fmt: skip
         return None, tuple(innovation.tolist())
 

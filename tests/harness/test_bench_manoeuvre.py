@@ -4,6 +4,7 @@ import math
 from auv_npc.harness.bench_manoeuvre import PROFILE, WATER, _row, lawnmower, markdown, steps, transient_errors
 from auv_npc.harness.commands import offline_config
 from auv_npc.harness.offline import PlantOptions, simulate
+from auv_npc.service.control.config import ControllerConfig
 from auv_npc.sitl.navigation import NavigationSensors
 
 
@@ -48,17 +49,37 @@ def test_the_current_model_pays_on_a_tethered_vehicle_in_moving_water() -> None:
     assert current["rms_position_m"] < 0.6 * body_fixed["rms_position_m"]  # measured 0.172 and 0.365 m
 
 
+def _current_model(**physics: object) -> ControllerConfig:
+    config = offline_config("default-current", 0.5, profile=PROFILE)
+    return config.replace(physics=dataclasses.replace(config.physics, **physics))  # type: ignore[arg-type]
+
+
 def test_learning_past_the_observer_keeps_the_gusts_out_of_the_input_gains() -> None:
     """The Heavy's lawnmower on dvl-usbl, the ArduSub chain and the turning, gusting current, d = 0.5 s (seed
-    0): the loop answers each gust with the command, so learning y itself reads a weak thruster, drives the
-    surge gain to its bound and diverges; learning y - d_hat flies it."""
+    0), each gust read whole as an acceleration (no share taken as the water): the loop answers it with the
+    command, so learning y itself reads a weak thruster, drives the surge gain to its bound and diverges;
+    learning y - d_hat flies it."""
     plant = PlantOptions(
         profile=PROFILE, actuators="ardusub", water=WATER, navigation=NavigationSensors(kind="dvl-usbl")
     )
     scenario, reference = lawnmower()
     scenario = dataclasses.replace(scenario, delay=0.5)
-    config = offline_config("default-current", 0.5, profile=PROFILE)
-    past = simulate("default-current", config, scenario, plant=plant)
-    itself = config.replace(physics=dataclasses.replace(config.physics, learn_past_observer=False))
+    past = simulate("default-current", _current_model(current_share=0.0), scenario, plant=plant)
+    itself = _current_model(current_share=0.0, learn_past_observer=False)
     assert past.diverged_at is None and transient_errors(past, reference)["rms_position_m"] < 0.2  # 0.128 m
     assert simulate("default-current", itself, scenario, plant=plant).diverged_at is not None
+
+
+def test_a_gust_taken_as_the_water_stepping_is_not_answered_as_a_force() -> None:
+    """The Heavy's lawnmower through the chain in the turning, gusting current, d = 0.5 s (seed 0): a share
+    of each velocity innovation taken as a step of V_c, against all of it read by d_hat as an acceleration
+    held across the horizon."""
+    plant = PlantOptions(profile=PROFILE, actuators="ardusub", water=WATER)
+    scenario, reference = lawnmower()
+    scenario = dataclasses.replace(scenario, delay=0.5)
+    errors = [
+        transient_errors(simulate("default-current", _current_model(current_share=k), scenario, plant=plant),
+                         reference)["rms_position_m"]
+        for k in (0.3, 0.0)
+    ]  # fmt: skip
+    assert errors[0] < 0.7 * errors[1]  # measured 0.037 against 0.062 m

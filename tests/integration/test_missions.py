@@ -55,7 +55,7 @@ def test_bluerov2_lawnmower_at_half_a_second_of_delay_holds_track_and_depth(tmp_
 
 @pytest.mark.parametrize(
     ("delay", "preset"),
-    # cross-track measured 0.089 m (d = 0.5 s, default) and 0.129 m (d = 2 s, default-current: default's
+    # cross-track measured 0.089 m (d = 0.5 s, default) and 0.110 m (d = 2 s, default-current: default's
     # 0.159 m there is over the target)
     [("0.5", "default"), ("2", "default-current")],
 )

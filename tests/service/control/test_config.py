@@ -43,7 +43,7 @@ def test_the_default_is_the_robust_design() -> None:
     assert d.saturation == (2000.0, 2000.0, 2000.0)
     assert d.physics.current_bandwidth == 0  # the current model is default-current's (issue 22)
     assert PRESETS["default-current"] == d.replace(
-        physics=PhysicsConfig(current_bandwidth=2.0, learn_past_observer=True)
+        physics=PhysicsConfig(current_bandwidth=2.0, learn_past_observer=True, current_share=0.3)
     )
     assert PRESETS["default-linear"] == d.replace(actuators="linear")
 
@@ -62,6 +62,9 @@ def test_physics_options_are_checked() -> None:
     for bad in ({"current_bandwidth": -1.0}, {"current_bound": 0.0}, {"current_bandwidth": math.nan}):
         with pytest.raises(ValueError, match="current_b"):
             PhysicsConfig(**bad)
+    for share in (-0.1, 1.0, math.nan):
+        with pytest.raises(ValueError, match="current_share"):
+            PhysicsConfig(current_share=share)
 
 
 @pytest.mark.parametrize("delay", [-0.05, -1.0])

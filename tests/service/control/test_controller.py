@@ -226,7 +226,7 @@ def test_the_prediction_error_feedback_removes_a_constant_disturbance() -> None:
     # the current model's cost: on the circle it takes the offset, turning with the hull, for a current
     # that turns, and chases it (docs/controller.md, "Current model")
     as_current = _fly_physics_plant(preset("default-current", estimator=None), offset, 150.0)[2000:]
-    assert 1e-6 < np.sqrt(np.mean(as_current**2)) < 0.005  # measured 0.0044 m (0.0011 m learning y itself)
+    assert 1e-6 < np.sqrt(np.mean(as_current**2)) < 0.005  # measured 0.0049 m (0.0011 m learning y itself)
 
 
 def _in_water(config) -> float:  # type: ignore[no-untyped-def]
@@ -240,13 +240,16 @@ def test_the_current_model_carries_the_water_across_the_horizon() -> None:
     carries it tracks better than d_hat held in the body frame."""
     damping = Damping.from_coefficients(load_profile("infante").planar_coefficients())
     errors = {name: _in_water(preset(name, estimator=None, delay=4.0, damping=damping)) for name in PAIR}
-    assert errors["default-current"] < 0.5 * errors["default"], errors  # measured 0.036 and 0.097 m
+    assert errors["default-current"] < 0.5 * errors["default"], errors  # measured 0.027 and 0.097 m
 
 
-def test_learning_past_the_observer_costs_a_model_learnt_from_nothing() -> None:
+def test_a_model_learnt_from_nothing_finds_the_water() -> None:
     """Without a damping to start from, d_hat holds the missing drag a while before the learning can, and
-    y - d_hat leaves the learning less to learn from: then worse than default too (0.116 m). The service
-    starts from the profile's damping (docs/controller.md, "Learning past the observer")."""
+    y - d_hat leaves the learning less to learn from. With the water's steps taken out of d_hat the current
+    model still beats default's d_hat, and learning past the observer costs little (docs/controller.md,
+    "Learning past the observer"; without the share it cost 0.149 against 0.051 m)."""
     config = preset("default-current", estimator=None, delay=4.0)
     plain = config.replace(physics=replace(config.physics, learn_past_observer=False))
-    assert _in_water(plain) < 0.5 * _in_water(config)  # measured 0.051 and 0.149 m
+    current = _in_water(config)
+    assert current < 0.5 * _in_water(preset("default", estimator=None, delay=4.0))  # measured 0.050, 0.116 m
+    assert current < 1.3 * _in_water(plain)  # measured 0.050 and 0.044 m

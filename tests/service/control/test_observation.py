@@ -99,3 +99,21 @@ def test_a_turning_hull_keeps_its_acceleration_with_the_water_turning_under_it()
     rotation = 0.3 * np.linalg.norm(step)  # the size of what the rotation term accounts for
     assert np.linalg.norm(step) > 1e-4
     assert np.abs(after - before).max() < 0.02 * rotation
+
+
+def test_a_gust_is_taken_as_the_water_stepping_by_its_share() -> None:
+    """The share of the velocity innovation moves V_c, turned to the earth frame; d_hat keeps the rest."""
+    heading = math.radians(30.0)
+    water, correction = np.array([0.1, 0.05]), np.array([0.01, -0.004, 0.002])
+    observation.observe_water_step(water, correction, heading, 0.3, 1.5)
+    c, s = math.cos(heading), math.sin(heading)
+    step = 0.3 * np.array([0.01 * c + 0.004 * s, 0.01 * s - 0.004 * c])  # R(psi) (du, dv), north and east
+    np.testing.assert_allclose(water, np.array([0.1, 0.05]) + step, atol=1e-15)
+    np.testing.assert_allclose(correction, [0.007, -0.0028, 0.002], atol=1e-15)
+
+
+def test_a_step_past_the_bound_moves_the_water_to_it_and_leaves_the_rest_to_d_hat() -> None:
+    water, correction = np.array([0.19, 0.0]), np.array([0.1, 0.0, 0.0])  # heading 0: surge is north
+    observation.observe_water_step(water, correction, 0.0, 0.5, 0.2)
+    np.testing.assert_allclose(water, [0.2, 0.0], atol=1e-15)
+    np.testing.assert_allclose(correction, [0.09, 0.0, 0.0], atol=1e-15)  # 0.01 of 0.1 moved
