@@ -84,7 +84,8 @@ class PhysicsConfig:
     current_bandwidth: float = 0.0
     current_bound: float = 1.5  # |V_c| <= bound, m/s
     # the share of each velocity innovation (surge, sway) taken as a step of V_c, the rest left to d_hat: a
-    # gust carries the hull at once, which d_hat would read as an acceleration (with current_bandwidth > 0)
+    # gust carries the hull at once, which d_hat would read as an acceleration. Only with current_bandwidth
+    # > 0; below 1, since with nothing left to d_hat a force could show only as a drifting V_c
     current_share: float = 0.0
     # learn y - d_hat, what the disturbance observer has not already taken: a gust's acceleration, which the
     # loop answers with the command, otherwise reads as a weak thruster and drives g to its bound
@@ -249,8 +250,9 @@ _DEFAULT = ControllerConfig(
 
 PRESETS: dict[str, ControllerConfig] = {
     "default": _DEFAULT,
-    # The default with the current model and learning past the observer (issue 22): better on the Heavy in
-    # a current, no divergence measured; not the default, as INFANTE's everything at once is no better
+    # The default with the current model, learning past the observer and a share of each innovation taken
+    # as the water (issue 22): better on the Heavy in a current and on INFANTE's everything at once, no
+    # divergence measured; not the default, as INFANTE's gusts at d = 2 s are worse with it
     # (docs/controller.md, "Why it is not the default (yet)")
     "default-current": _DEFAULT.replace(
         physics=dataclasses.replace(

@@ -118,8 +118,10 @@ def observe_water_step(
         V_c += share R(psi) (du, dv),   |V_c| <= bound,   correction -= R(psi)^T (what V_c moved)
 
     A gust carries a neutrally buoyant hull with it at once: its velocity over the ground steps while nu_r
-    does not, so the innovation is the water's velocity, not an acceleration. Fed whole to d_hat, a step
-    reads as an acceleration held across the horizon, on top of the step the state already carries.
+    does not, so the innovation is the water's velocity step, not an acceleration. Fed whole to d_hat, a
+    step reads as an acceleration held across the horizon, on top of the step the state already carries.
+    Unlike the drag channel (observe_current) it is not gated on the model's drag: gated, INFANTE's
+    everything at once flew worse (docs/controller.md, "A gust moves the hull at once").
     """
     c, sn = math.cos(heading), math.sin(heading)
     du, dv = share * correction[0], share * correction[1]
@@ -162,10 +164,9 @@ def observe(
 
     prior = the model rolled out from `state` (at t0) through the commands acting until t; the estimate at t
     = the Kalman update of prior with z (`filtered`; the estimator's `fuse` on its buffers), else z itself;
-    innovation = z - prior (heading wrapped); with L_c > 0, the share `current_share` of the estimate's
-    one-step velocity error taken as a step of V_c; d_hat fed with the rest, and then, with L_c > 0, some of
-    d_hat moved into V_c. `state` becomes the estimate at t (and the modelled
-    thruster wrench then).
+    innovation = z - prior (heading wrapped). With L_c > 0 the share `current_share` of the estimate's
+    one-step velocity error is taken as a step of V_c, d_hat is fed the rest, and then some of d_hat moves
+    into V_c. `state` becomes the estimate at t (and the modelled thruster wrench then).
     """
     prior = np.empty(9)
     rollout(theta, gim, dist, lag, water, state, commands, durations, prior)

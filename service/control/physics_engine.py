@@ -3,7 +3,8 @@ law (24)-(28), and the learning law after the command. docs/controller.md, "The 
 
     command(t, z):  x_prior = model rollout of the last estimate over [t_prev, t) through the commands acting
                     estimate = Kalman update with z (or z itself, estimator off)
-                    d_hat   += (1 - exp(-L h)) (nu_estimate - nu_prior) / h     (disturbance observer)
+                    V_c     += k R (nu_estimate - nu_prior)_uv                  (the water's step, share k)
+                    d_hat   += (1 - exp(-L h)) (the rest of nu_estimate - nu_prior) / h  (disturbance obs.)
                     V_c     += what of d_hat an earth-fixed current explains     (current observer)
                     xi_p     = model rollout of the estimate over [t, t + d + age)  (anchored predictor)
                     tau_bar  = law at xi_p against the (rejoin) reference, with M / g

@@ -46,7 +46,7 @@ def test_the_current_model_pays_on_a_tethered_vehicle_in_moving_water() -> None:
     horizon (default-current) against d_hat held in the body frame (default)."""
     current, body_fixed = (_row(p, "chain + tether + water", 2.0) for p in ("default-current", "default"))
     assert current["diverged_at_s"] is None and body_fixed["diverged_at_s"] is None
-    assert current["rms_position_m"] < 0.6 * body_fixed["rms_position_m"]  # measured 0.172 and 0.365 m
+    assert current["rms_position_m"] < 0.6 * body_fixed["rms_position_m"]  # measured 0.132 and 0.365 m
 
 
 def _current_model(**physics: object) -> ControllerConfig:
@@ -70,16 +70,16 @@ def test_learning_past_the_observer_keeps_the_gusts_out_of_the_input_gains() -> 
     assert simulate("default-current", itself, scenario, plant=plant).diverged_at is not None
 
 
-def test_a_gust_taken_as_the_water_stepping_is_not_answered_as_a_force() -> None:
+def test_taking_a_share_of_each_innovation_as_the_water_tracks_the_gusts_better() -> None:
     """The Heavy's lawnmower through the chain in the turning, gusting current, d = 0.5 s (seed 0): a share
     of each velocity innovation taken as a step of V_c, against all of it read by d_hat as an acceleration
     held across the horizon."""
     plant = PlantOptions(profile=PROFILE, actuators="ardusub", water=WATER)
     scenario, reference = lawnmower()
     scenario = dataclasses.replace(scenario, delay=0.5)
-    errors = [
-        transient_errors(simulate("default-current", _current_model(current_share=k), scenario, plant=plant),
-                         reference)["rms_position_m"]
-        for k in (0.3, 0.0)
-    ]  # fmt: skip
-    assert errors[0] < 0.7 * errors[1]  # measured 0.037 against 0.062 m
+
+    def error(share: float) -> float:
+        flown = simulate("default-current", _current_model(current_share=share), scenario, plant=plant)
+        return transient_errors(flown, reference)["rms_position_m"]
+
+    assert error(0.3) < 0.7 * error(0.0)  # measured 0.037 against 0.062 m

@@ -57,14 +57,20 @@ def test_wrong_shapes_missing_path_and_missing_oracle_are_refused() -> None:
         _controller().step(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), state_age=-0.1)
 
 
-def test_commands_respect_saturation_far_from_the_path() -> None:
-    c = _controller()
+@pytest.mark.parametrize("name", ["default", "default-current"])
+def test_commands_respect_saturation_far_from_the_path(name: str) -> None:
+    """A state no vehicle reaches, held for 10 s: 500 m off the path at 2 m/s, the same every period. The
+    current model's estimate of the water stays within its bound. Held far longer, every physics preset
+    ends in ControllerDiverged, which the pilot answers with neutral (docs/controller.md, "A gust moves the
+    hull at once")."""
+    c = _controller(name)
     limits = c.config.saturation
     assert limits is not None
     for k in range(200):
         out = c.step(0.05 * k, (500.0, -300.0, 3.0), (2.0, -1.0, 0.3))
         assert all(abs(w) <= lim for w, lim in zip(out.wrench, limits, strict=True))
         assert out.saturated
+        assert out.current is not None and math.hypot(*out.current) <= c.config.physics.current_bound + 1e-12
 
 
 def test_none_predictor_predicts_the_present_and_anchored_looks_d_ahead() -> None:
@@ -227,6 +233,16 @@ def test_the_prediction_error_feedback_removes_a_constant_disturbance() -> None:
     # that turns, and chases it (docs/controller.md, "Current model")
     as_current = _fly_physics_plant(preset("default-current", estimator=None), offset, 150.0)[2000:]
     assert 1e-6 < np.sqrt(np.mean(as_current**2)) < 0.005  # measured 0.0049 m (0.0011 m learning y itself)
+
+
+def test_without_the_current_model_a_share_moves_nothing() -> None:
+    """current_share acts only with the current model (L_c > 0): with the thruster offset's innovations,
+    default given a share flies as default, to the bit."""
+    offset, base = np.array([0.02, -0.015, 0.004]), preset("default", estimator=None)
+    shared = base.replace(physics=replace(base.physics, current_share=0.3))
+    np.testing.assert_array_equal(
+        _fly_physics_plant(shared, offset, 30.0), _fly_physics_plant(base, offset, 30.0)
+    )
 
 
 def _in_water(config) -> float:  # type: ignore[no-untyped-def]

@@ -1,5 +1,5 @@
 """The current observer: it finds the water's velocity from what d_hat holds, moves nothing where the model
-cannot tell a current, and stays within its bound."""
+cannot tell a current, and stays within its bound; and the water's own step, a share of the innovation."""
 
 import math
 
