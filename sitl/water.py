@@ -4,8 +4,9 @@ The current is the water's velocity over ground, earth frame (north, east), unif
 It is held over each control period. The plant works in the velocity relative to the water (eq. (1)). With a
 current that changes, Fossen's equations gain a term M_RB nu_c_dot, which this plant leaves out. For a
 neutrally buoyant hull the pressure that accelerates the water (the Froude-Krylov force, which Fossen's form
-does not carry) cancels it: the hull moves with the water. Here it is small anyway: a 0.15 m/s current turning 90 deg in 400 s changes by 6e-4 m/s^2, and gusts of 0.05 m/s over 10 s by
-about 5e-3 m/s^2, against the 0.02-0.04 m/s^2 of Example 5's turn.
+does not carry) cancels it: the hull moves with the water. Here it is small anyway: a 0.15 m/s current
+turning 90 deg in 400 s changes by 6e-4 m/s^2, and gusts of 0.05 m/s over 10 s by about 5e-3 m/s^2, against
+the 0.02-0.04 m/s^2 of Example 5's turn.
 
 Gusts: each component a first-order Gauss-Markov process, g(k+1) = a g(k) + sqrt(1 - a^2) sigma w(k), with
 a = exp(-T_s / tau): stationary, standard deviation sigma, correlation time tau.
