@@ -43,6 +43,19 @@ def observe_disturbance(
 
 
 @compiled
+def move_water(
+    water: np.ndarray, north: float, east: float, bound: float
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """V_c = (north, east) within |V_c| <= bound, in place; returns how far it moved."""
+    speed = math.hypot(north, east)
+    if speed > bound:
+        north, east = north * bound / speed, east * bound / speed
+    moved = (north - water[0], east - water[1])
+    water[0], water[1] = north, east
+    return moved
+
+
+@compiled
 def observe_current(
     theta: np.ndarray,
     dist: np.ndarray,
@@ -98,13 +111,7 @@ def observe_current(
     k = 1.0 - math.exp(-bandwidth * h)
     bu, bv = k * dist[0], k * dist[1]
     qn, qe = a[0, 0] * bu + a[1, 0] * bv, a[0, 1] * bu + a[1, 1] * bv  # A_uv^T b
-    new_n = cn + (g11 * qn - g01 * qe) / det
-    new_e = ce + (g00 * qe - g01 * qn) / det
-    speed = math.hypot(new_n, new_e)
-    if speed > bound:
-        new_n, new_e = new_n * bound / speed, new_e * bound / speed
-    dn, de = new_n - cn, new_e - ce
-    water[0], water[1] = new_n, new_e
+    dn, de = move_water(water, cn + (g11 * qn - g01 * qe) / det, ce + (g00 * qe - g01 * qn) / det, bound)
     for i in range(3):
         dist[i] = min(max(dist[i] - (a[i, 0] * dn + a[i, 1] * de), -dist_bound), dist_bound)
 
@@ -125,12 +132,7 @@ def observe_water_step(
     """
     c, sn = math.cos(heading), math.sin(heading)
     du, dv = share * correction[0], share * correction[1]
-    new_n, new_e = water[0] + c * du - sn * dv, water[1] + sn * du + c * dv
-    speed = math.hypot(new_n, new_e)
-    if speed > bound:
-        new_n, new_e = new_n * bound / speed, new_e * bound / speed
-    dn, de = new_n - water[0], new_e - water[1]
-    water[0], water[1] = new_n, new_e
+    dn, de = move_water(water, water[0] + c * du - sn * dv, water[1] + sn * du + c * dv, bound)
     correction[0] -= c * dn + sn * de
     correction[1] -= -sn * dn + c * de
 
