@@ -95,8 +95,9 @@ def _add_simulate_parser(sub: Any) -> None:
     p.add_argument(
         "--preset",
         choices=sorted(PRESET_NAMES),
-        default="default",
-        help="controller preset (docs/controller.md); none/oracle are anchored with that predictor",
+        default=None,
+        help="controller preset (docs/controller.md; default: the --profile's controller, else default); "
+        "none/oracle are anchored with that predictor",
     )
     p.add_argument("--scenario", choices=sorted(SCENARIOS), default="paper-circle")
     p.add_argument(

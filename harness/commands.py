@@ -12,6 +12,7 @@ from auv_npc.harness.offline import PlantOptions, SimResult, simulate, write_out
 from auv_npc.harness.scenarios import scenario
 from auv_npc.service.control.config import ControllerConfig
 from auv_npc.service.flight.pilot import controller_config
+from auv_npc.service.settings import flown_preset
 from auv_npc.settings.output_paths import LATEST, ready_folder
 from auv_npc.shore.plot import plot_recording
 from auv_npc.sitl.dynamics import Environment, InfanteParams
@@ -112,7 +113,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     plant = plant_from_args(args)
     out = ready_folder(Path(args.out))
     result = run_offline(
-        args.preset,
+        flown_preset(args.preset, plant.profile),
         args.delay,
         args.duration,
         args.scenario,

@@ -37,13 +37,15 @@ from auv_npc.service.settings import ServiceConfig, mission_spec, settings_of
 from auv_npc.service.supervisor.preflight_checks import Expectations
 from auv_npc.service.supervisor.response_check import ResponseCheck
 from auv_npc.service.supervisor.supervisor import Supervisor, SupervisorConfig
-from auv_npc.vehicles.profile import load_profile
+from auv_npc.vehicles.profile import VehicleProfile, load_profile
 
 
 def build(config: ServiceConfig, events: EventLog) -> ServiceLoop:
     profile = load_profile(config.profile)
     spec = mission_spec(config)
-    controller_config = controller_config_for(config.preset, profile, config.delay, config.control_period)
+    controller_config = controller_config_for(
+        config.flown_preset, profile, config.delay, config.control_period
+    )
     link = VehicleLink(config)
     supervisor = Supervisor(
         SupervisorConfig(
@@ -113,8 +115,9 @@ def serve(config: ServiceConfig, events: EventLog) -> int:
     events.emit(
         "info",
         "service_start",
-        f"listening on {config.mavlink} as system {config.sysid}",
-        preset=config.preset,
+        f"listening on {config.mavlink} as system {config.sysid}, flying {config.flown_preset} "
+        f"({_chosen_by(config, loop.pilot.profile)})",
+        preset=config.flown_preset,
         delay_s=cfg.delay,
         rate_hz=config.rate_hz,
         kernels=kernels_in_use(),
@@ -173,12 +176,18 @@ def _telemetry(config: ServiceConfig, loop: ServiceLoop, events: EventLog) -> ob
     return telemetry
 
 
+def _chosen_by(config: ServiceConfig, profile: VehicleProfile) -> str:
+    if config.preset is not None:
+        return "its --preset"
+    return f"profile {profile.name}'s controller" if profile.controller else "the default preset"
+
+
 def metrics(config: ServiceConfig, loop: ServiceLoop, cpu_end_s: float | None = None) -> dict[str, object]:
     """`cpu_end_s`: the process's CPU time when the loop ended, for the CPU a state flown."""
     trace, stats, pilot = loop.stats.trace, loop.stats, loop.pilot
     cc = pilot.config
     out: dict[str, object] = {
-        "preset": config.preset,
+        "preset": config.flown_preset,
         "mission": config.mission,
         "profile": pilot.profile.name,
         "delay_s": cc.delay,
@@ -264,7 +273,8 @@ def write_report(
     pilot = loop.pilot
     if len(loop.stats.trace) > 1 and pilot.reference is not None:
         cc = pilot.config
-        title = f"{config.preset} via MAVLink, {pilot.profile.name}, {config.mission}, d = {cc.delay:g} s"
+        flown = config.flown_preset
+        title = f"{flown} via MAVLink, {pilot.profile.name}, {config.mission}, d = {cc.delay:g} s"
         trace, ref = loop.stats.trace, pilot.reference
         window = scoring_window(ref, trace.end)
         cross, _ = mission_errors(trace, ref)

@@ -27,9 +27,32 @@ _ID = in_range(1, 255)
 
 
 def _profile_problem(value: str) -> str | None:
-    from auv_npc.vehicles.profile import profile_problem  # reads the profiles: not for --help's sake
+    from auv_npc.vehicles.profile import load_profile, profile_problem  # reads files: not for --help's sake
 
-    return profile_problem(value)
+    problem = profile_problem(value)
+    if problem is not None:
+        return problem
+    return _controller_problem(load_profile(value).controller)
+
+
+def _controller_problem(named: str) -> str | None:
+    if named and named not in PRESET_NAMES:
+        return f"its controller = {named!r} is not a controller preset; choose from {', '.join(PRESET_NAMES)}"
+    return None
+
+
+def flown_preset(asked: str | None, profile: str) -> str:
+    """The preset flown: the one asked for, else the vehicle profile's `controller`, else `default`. The
+    profile's choice is measured on that vehicle (docs/controller.md, "Which preset flies a vehicle")."""
+    if asked is not None:
+        return asked
+    from auv_npc.vehicles.profile import load_profile  # reads a file: not for --help's sake
+
+    named = load_profile(profile).controller
+    problem = _controller_problem(named)
+    if problem is not None:
+        raise ValueError(f"vehicle profile {profile}: {problem}")
+    return named or "default"
 
 
 def _mission_problem(name: str) -> str | None:
@@ -46,7 +69,12 @@ class ServiceConfig:
         check=connection_problem,
         metavar="CONNECTION",
     )
-    preset: str = setting("default", "controller preset", choices=PRESET_NAMES)
+    preset: str | None = setting(
+        None,
+        "controller preset (default: the vehicle profile's controller: default-current for bluerov2-heavy, "
+        "default for a profile that names none)",
+        choices=PRESET_NAMES,
+    )
     delay: float = setting(
         2.0, "input delay d to compensate, s (Example 5's)", check=non_negative, metavar="S"
     )
@@ -205,6 +233,10 @@ class ServiceConfig:
     def control_period(self) -> float:
         return 1.0 / self.rate_hz
 
+    @property
+    def flown_preset(self) -> str:
+        return flown_preset(self.preset, self.profile)
+
 
 def _lawnmower_fits(config: ServiceConfig) -> None:
     if config.lawnmower_spacing > config.lawnmower_width:
@@ -259,6 +291,7 @@ def settings_of(config: ServiceConfig) -> dict[str, Any]:
             out[f.name] = {k: _jsonable(v) for k, v in dataclasses.asdict(value).items()}
         else:
             out[f.name] = _jsonable(value)
+    out["preset"] = config.flown_preset  # what flies, when the profile chose it
     return out
 
 

@@ -161,6 +161,7 @@ class VehicleProfile:
     planning: PlanningLimits
     description: str = ""
     frame: str = ""  # ArduSub's frame (a FRAME_CONFIGS name), "" if the profile names none
+    controller: str = ""  # the preset that flies it unless told (service/settings.py); "": `default`
     actuators: Actuators | None = None
     roll_pitch: RollPitch | None = None
 
@@ -265,6 +266,7 @@ def load_profile(name_or_path: str | Path) -> VehicleProfile:
         source=fields.source,
         description=fields.description,
         frame=fields.frame,
+        controller=fields.controller,
         **sections,
     )
 

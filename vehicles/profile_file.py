@@ -8,7 +8,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-_TEXT_KEYS = {"name": True, "source": True, "description": False, "frame": False}  # key -> required
+# key -> required; `controller` names the preset that flies the vehicle unless told (the service checks it)
+_TEXT_KEYS = {"name": True, "source": True, "description": False, "frame": False, "controller": False}
 
 _RULES = {
     "positive": (lambda v: v > 0, "> 0"),
@@ -27,6 +28,7 @@ class ProfileFields:
     description: str
     sections: dict[str, dict[str, float]]
     frame: str = ""  # ArduSub's frame name (FRAME_CONFIG), "" if the profile names none
+    controller: str = ""  # the controller preset this vehicle flies unless told, "" if it names none
 
 
 def read_profile_text(path: Path) -> str:
@@ -62,6 +64,7 @@ def parse_profile_file(
         description=texts["description"],
         sections=parsed,
         frame=_frame(texts["frame"], where),
+        controller=texts["controller"],
     )
 
 

@@ -95,6 +95,24 @@ def test_no_telemetry_and_code_built_configs_are_checked_too() -> None:
         ServiceConfig(sysid=300)
 
 
+def test_without_a_preset_the_vehicle_profiles_controller_flies(tmp_path: Path) -> None:
+    heavy = _load(tmp_path, 'profile = "bluerov2-heavy"\n')
+    assert heavy.preset is None and heavy.flown_preset == "default-current"
+    assert settings_of(heavy)["preset"] == "default-current"  # the recording says what flew
+    assert _load(tmp_path, "").flown_preset == "default"  # infante names none
+    assert _load(tmp_path, 'profile = "bluerov2-heavy"\n', "--preset", "default").flown_preset == "default"
+
+
+def test_a_profile_naming_an_unknown_preset_is_one_line_naming_its_controller(tmp_path: Path) -> None:
+    shipped = Path(__file__).parents[2] / "vehicles" / "profiles" / "bluerov2-heavy.toml"
+    profile = tmp_path / "mine.toml"
+    profile.write_text(shipped.read_text().replace('controller = "default-current"', 'controller = "fast"'))
+    refused = r"its controller = 'fast' is not a controller preset; choose from"
+    with pytest.raises(ValueError, match=refused) as info:
+        _load(tmp_path, f'profile = "{profile}"\n')
+    assert "\n" not in str(info.value)
+
+
 def test_the_preset_names_match_the_registry() -> None:
     from auv_npc.service.control.config import PRESETS
 

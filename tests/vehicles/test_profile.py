@@ -169,3 +169,10 @@ def test_roll_and_pitch_are_optional_and_the_heavy_has_table_a1s() -> None:
         -1.19,
     )
     assert load_profile("bluerov2-heavy").scaled(2.0).roll_pitch.righting_moment == 1.316  # type: ignore[union-attr]
+
+
+def test_a_profile_names_the_preset_that_flies_it_and_the_heavys_is_the_current_model() -> None:
+    assert load_profile("bluerov2-heavy").controller == "default-current"
+    assert load_profile("infante").controller == ""  # Example 5's vehicle: `default`, as the paper's rows
+    for name in known_profiles():
+        assert load_profile(name).controller in (*PRESETS, "")
