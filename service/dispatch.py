@@ -28,6 +28,7 @@ from auv_npc.protocol.messages import (
     Statustext,
     Timesync,
 )
+from auv_npc.protocol.pilot_gain import gain_from_text
 from auv_npc.protocol.vehicle_commands import arm, companion_heartbeat, param_request, result_name
 from auv_npc.service.actions import (
     Action,
@@ -110,6 +111,10 @@ class Dispatch:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
+            gain = gain_from_text(msg.text)
+            followed = None if gain is None else self.pilot.follow_pilot_gain(gain)
+            if followed is not None:
+                self.execute([followed], now)
         elif isinstance(msg, EkfStatusReport):
             self.sup.preflight.ekf(msg.flags)
         elif isinstance(msg, GpsGlobalOrigin):

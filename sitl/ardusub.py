@@ -12,6 +12,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
+from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON, gain_text
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain
 from auv_npc.vehicles.thrust_chain import ThrustChain
 
@@ -52,6 +53,8 @@ class SubState:
     applied: int = 0
     failsafes: int = 0
     events: list[str] = field(default_factory=list)  # STATUSTEXTs to send
+    pilot_gain: float | None = None  # set by the joystick's gain buttons since boot; None: the boot gain
+    buttons: int = 0  # the last MANUAL_CONTROL's buttons from the ground station (a press is an edge)
 
     @property
     def in_manual(self) -> bool:
@@ -61,13 +64,14 @@ class SubState:
     def sysid(self) -> int:
         return int(self.params["SYSID_THISMAV"])
 
-    def manual_control_gate(self, t: float, source_system: int, target: int) -> str | None:
+    def manual_control_gate(self, t: float, source_system: int, target: int, buttons: int = 0) -> str | None:
         """None if the command is to act, else the reason ArduSub would ignore it."""
         if target not in (0, self.sysid):
             reason = "wrong_target"
         elif source_system != int(self.params["SYSID_MYGCS"]):
             reason = "wrong_sysid"
         else:
+            self._press(buttons)  # ArduSub acts on its ground station's buttons, armed or not
             # ArduSub counts any MANUAL_CONTROL from its GCS as pilot input, armed or not.
             self.last_pilot_input = t
             if self.failsafe:
@@ -82,6 +86,31 @@ class SubState:
                 return None
         self.ignored[reason] += 1
         return reason
+
+    def _press(self, buttons: int) -> None:
+        pressed, self.buttons = buttons & ~self.buttons, buttons
+        for button, step in ((GAIN_INC_BUTTON, 1), (GAIN_DEC_BUTTON, -1)):
+            if pressed >> button & 1:
+                self.step_gain(step)
+
+    def step_gain(self, step: int) -> None:
+        """ArduSub's gain_inc (+1) and gain_dec (-1): the bounds held in range (and saved), one step of
+        (max - min) / (steps - 1) within them, and the new gain told to the ground station."""
+        low = min(max(self.params["JS_GAIN_MIN"], 0.10), 0.80)
+        high = min(max(self.params["JS_GAIN_MAX"], low), 1.0)
+        steps = min(max(int(self.params["JS_GAIN_STEPS"]), 1), 10)
+        self.params.update(JS_GAIN_MIN=low, JS_GAIN_MAX=high, JS_GAIN_STEPS=float(steps))
+        if steps == 1:
+            gain = min(max(self.params["JS_GAIN_DEFAULT"], low), high)
+        else:
+            gain = min(max(self.gain + step * (high - low) / (steps - 1), low), high)
+        self.pilot_gain = gain
+        self.events.append(gain_text(gain))
+
+    @property
+    def gain(self) -> float:
+        """The pilot gain MANUAL_CONTROL is scaled by now."""
+        return boot_gain(self.params) if self.pilot_gain is None else self.pilot_gain
 
     def arm(self, t: float, armed: bool) -> bool:
         if armed == self.armed:
@@ -113,10 +142,11 @@ class SubState:
         return True
 
     def thrust_chain(self, chain: ThrustChain) -> ThrustChain:
-        """The chain at this vehicle's joystick parameters now: the pilot gain ArduSub boots with from them,
-        and JS_THR_GAIN (a parameter set takes effect at once here; ArduSub reads them at boot)."""
+        """The chain at this vehicle's joystick now: the pilot gain its buttons set, else the one ArduSub
+        boots with from its parameters, and JS_THR_GAIN (a parameter set takes effect at once here; ArduSub
+        reads them at boot)."""
         # held within what the chain takes, so that no parameter set can stop the simulated vehicle
-        gain, throttle = boot_gain(self.params), min(max(self.params["JS_THR_GAIN"], 0.0), 4.0)
+        gain, throttle = self.gain, min(max(self.params["JS_THR_GAIN"], 0.0), 4.0)
         if chain.pilot_gain == gain and chain.throttle_gain == throttle:
             return chain
         return dataclasses.replace(chain, pilot_gain=gain, throttle_gain=throttle)

@@ -58,7 +58,7 @@ class GroundStationHandler:
         """What a MANUAL_CONTROL asks of the thrusters, (X, Y, N, Z down), if ArduSub would act on it at t
         (else None, counted)."""
         self.last_manual_control = msg
-        if self.sub.manual_control_gate(t, source_system, msg.target) is not None:
+        if self.sub.manual_control_gate(t, source_system, msg.target, msg.buttons) is not None:
             return None
         if self.chain is not None:
             return self.sub.thrust_chain(self.chain).wrench((msg.x, msg.y, msg.z, msg.r))

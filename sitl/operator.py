@@ -1,7 +1,9 @@
 """The vehicle's operator and its mode history, pure: a scripted takeover, and which mode was in force when.
 
 The scripted operator stands in for a person at the ground station: at START it switches to STABILIZE with
-the sticks at rest, and after DURATION hands back in MANUAL. The mode log answers "in which mode was the
+the sticks at rest (and presses the joystick's gain buttons `gain_presses` times, a negative count
+gain_dec: the gain stays so after the hand-back, as ArduSub's does), and after DURATION hands back in
+MANUAL. The mode log answers "in which mode was the
 state sent that this answer is for", which pipelined lockstep needs (answers arrive after later changes).
 """
 
@@ -21,8 +23,8 @@ class Takeover(Enum):
 
 
 class ScriptedOperator:
-    def __init__(self, takeover: tuple[float, float] | None) -> None:
-        self.takeover = takeover
+    def __init__(self, takeover: tuple[float, float] | None, gain_presses: int = 0) -> None:
+        self.takeover, self.gain_presses = takeover, gain_presses
         self.phase = Takeover.BEFORE if takeover is not None else Takeover.HANDED_BACK
 
     def act(self, t: float, sub: SubState) -> bool:
@@ -34,6 +36,8 @@ class ScriptedOperator:
             self.phase = Takeover.OPERATOR_HAS_IT
             sub.set_mode(MODE_STABILIZE)
             sub.events.append("Operator takeover: STABILIZE")
+            for _ in range(abs(self.gain_presses)):
+                sub.step_gain(1 if self.gain_presses > 0 else -1)
             return True
         if self.phase is Takeover.OPERATOR_HAS_IT and t >= start + duration - 1e-9:
             self.phase = Takeover.HANDED_BACK

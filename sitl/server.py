@@ -80,7 +80,7 @@ class SitlServer:
         self.faults = FaultPlan(tuple(parse_injection(i) for i in config.inject))
         self.noise = SensorNoise.from_values(config.plant.noise) if config.plant.noise else SensorNoise()
         self._noise_rng = np.random.default_rng(config.seed)  # the offline loop's noise stream, seed for seed
-        self.pilot = ScriptedOperator(config.takeover)
+        self.pilot = ScriptedOperator(config.takeover, config.takeover_gain)
         self.truth: list[tuple[float, ...]] = []  # t, north, east, psi, depth, roll, pitch
         self.home = Home(config.home[0], config.home[1], 0.0)
         self.missions = MissionStore(self.home, self.sub.sysid, VEHICLE_COMPID)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from auv_npc.protocol.connection import connection_problem
-from auv_npc.settings.fields import finite, non_negative, positive, setting, validate
+from auv_npc.settings.fields import finite, in_range, non_negative, positive, setting, validate
 from auv_npc.sitl.link import LinkConfig
 from auv_npc.sitl.navigation import NavigationSensors
 from auv_npc.sitl.plant import SitlPlant, plant_from_profile
@@ -257,6 +257,13 @@ class SitlConfig:
         check=non_negative,
         metavar=("START", "DURATION"),
     )
+    takeover_gain: int = setting(
+        0,
+        "during the takeover the pilot presses the joystick's gain buttons this many times (negative: "
+        "gain_dec), and the gain stays so after the hand-back, as ArduSub's does",
+        check=in_range(-10, 10),
+        metavar="PRESSES",
+    )
     has_position: bool = setting(
         True,
         "play a vehicle without a position estimate (no DVL or USBL): no LOCAL_POSITION_NED, and EKF flags "
@@ -268,6 +275,8 @@ class SitlConfig:
 
     def __post_init__(self) -> None:
         validate(self)
+        if self.takeover_gain and self.takeover is None:
+            raise ValueError(f"--takeover-gain {self.takeover_gain} needs --takeover, when the pilot presses")
         if self.clock == "lockstep" and self.speedup != 1.0:
             raise ValueError(
                 f"--clock lockstep and --speedup {self.speedup:g} do not go together: lockstep runs as fast "

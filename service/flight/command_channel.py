@@ -9,6 +9,8 @@ predictor take `delivered`, so they learn and predict on what the thrusters give
 
 from __future__ import annotations
 
+import dataclasses
+
 from auv_npc.protocol.command import as_sent, wrench_to_manual_control
 from auv_npc.protocol.messages import ManualControl
 from auv_npc.service.control.config import ControllerConfig
@@ -49,6 +51,12 @@ class ChainChannel:
         got = self.chain.wrench((x, y, 500, r))
         self._asked, self._answer = wrench, ((got[0], got[1], got[2]), (x, y, r))
         return self._answer[0]
+
+    def follow_gain(self, gain: float) -> None:
+        """ArduSub's pilot gain is now `gain` (its joystick's buttons): the sticks, and what they deliver,
+        from here on are those of the chain at that gain."""
+        self.chain = dataclasses.replace(self.chain, pilot_gain=gain)
+        self._asked = self._answer = None
 
     def encode(self, wrench: Wrench, heave: float = 0.0) -> ManualControl:
         if self._answer is not None and self._answer[0] == wrench:

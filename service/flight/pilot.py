@@ -22,13 +22,14 @@ from auv_npc.service.control.controller import Controller
 from auv_npc.service.control.output import ControllerDiverged, ControllerInputError, ControlOutput
 from auv_npc.service.control.reference import CONTROL_PERIOD_S
 from auv_npc.service.estimation.fix_fusion import FixFusionConfig
-from auv_npc.service.flight.command_channel import command_channel
+from auv_npc.service.flight.command_channel import ChainChannel, command_channel
 from auv_npc.service.flight.depth_hold import DepthHold
 from auv_npc.service.flight.fix_intake import FixIntake
 from auv_npc.service.flight.intake import ACCEPTED, Intake
 from auv_npc.service.mission import DepthSample, MissionItem, MissionReference
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.mission.navigation import GeoOrigin
+from auv_npc.service.supervisor.preflight_checks import GAIN_TOLERANCE
 from auv_npc.vehicles.profile import VehicleProfile
 
 NEUTRAL_WRENCH = (0.0, 0.0, 0.0)
@@ -128,6 +129,38 @@ class Pilot:
         if self.reference is not None:
             twin.controller = self._controller(self.reference)
         return twin
+
+    def follow_pilot_gain(self, gain: float) -> Emit | None:
+        """The vehicle told of a new pilot gain (protocol/pilot_gain.py): on the thrust chain the sticks
+        follow it; on a linear channel they cannot, and the event says so. None: the gain it already had."""
+        channel, profile_gain = self.channel, self._profile_gain()
+        shown = f"{gain * 100:.0f} %"
+        if not isinstance(channel, ChainChannel):
+            return Emit(
+                "warn",
+                "pilot_gain",
+                f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons); the commands are "
+                "linear in force (--full-scale or default-linear) and do not follow it",
+                fields={"gain": gain},
+            )
+        if abs(channel.chain.pilot_gain - gain) < 1e-9:
+            return None
+        channel.follow_gain(gain)
+        surge = channel.chain.wrench((1000, 0, 500, 0))[0]  # full stick ahead: the most surge there is now
+        if profile_gain is not None and abs(gain - profile_gain) <= GAIN_TOLERANCE:
+            back = f"ArduSub's pilot gain is back to the profile's {shown}"
+            return Emit("info", "pilot_gain", back, fields={"gain": gain, "most_surge_n": surge})
+        return Emit(
+            "warn",
+            "pilot_gain",
+            f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons; the profile's is "
+            f"{(profile_gain or 0.0) * 100:.0f} %): the sticks follow it; the most surge is {surge:.0f} N",
+            fields={"gain": gain, "most_surge_n": surge},
+        )
+
+    def _profile_gain(self) -> float | None:
+        chain = self.profile.thrust_chain()
+        return None if chain is None else chain.pilot_gain
 
     def engage(self, intake: Intake, depth: float) -> None:
         """Guidance engages: the first time, the mission is laid out from the vehicle's position."""

@@ -119,6 +119,19 @@ def test_after_a_takeover_the_mission_resumes_on_the_path_and_ends_where_it_woul
     assert np.hypot(*(end[:2] - plain_end[:2])) < 0.05  # and where it would have
 
 
+def test_a_gain_the_pilot_pressed_down_in_a_takeover_is_followed_after_it(tmp_path: Path) -> None:
+    """The pilot takes over and presses gain_dec twice (100 % to 50 %, as ArduSub's joystick steps it), then
+    hands back: the service computes its sticks for the gain the vehicle says, not the profile's."""
+    sitl = [*ROV, "--start", "0", "0", "0", "--takeover", "200", "20", "--takeover-gain", "-2"]
+    metrics, _ = _lockstep(tmp_path, sitl, [*ROV, "--mission", "lawnmower"])
+    assert metrics["events"]["pilot_gain"] == 2
+    assert "pilot gain is now 50 %" in (tmp_path / "serve.log").read_text()
+    trace = np.load(tmp_path / "latest" / "trace.npz")
+    after = trace["cross_track"][trace["t"] > 300.0]  # once rejoined at half the thrust
+    # 0.0022 m measured, as a flight never interrupted (0.0022 m); with the gain not followed 0.04-0.09 m
+    assert float(np.sqrt(np.mean(after**2))) <= 0.005
+
+
 @pytest.mark.skipif(MAVPROXY is None, reason="MAVProxy not installed")
 def test_a_mission_loaded_with_mavproxy_is_downloaded_by_the_service_and_flown(tmp_path: Path) -> None:
     """MAVProxy's `wp load` into the SITL (a short square at 2 m depth), then `serve --mission vehicle`."""

@@ -66,3 +66,33 @@ def test_the_thrust_chain_runs_at_the_joystick_parameters_the_vehicle_has() -> N
     assert not sub.set_param("JS_THR_GAIN", float("inf")) and sub.params["JS_THR_GAIN"] == 0.5
     sub.set_param("JS_THR_GAIN", -3.0)  # out of ArduSub's range: held, the vehicle goes on
     assert sub.thrust_chain(chain).throttle_gain == 0.0
+
+
+def test_the_gain_buttons_step_the_pilot_gain_as_arduSubs_joystick_does() -> None:
+    from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON
+    from auv_npc.vehicles.profile import load_profile
+
+    chain = load_profile("bluerov2-heavy").thrust_chain()
+    assert chain is not None
+    sub = SubState()
+    sub.set_param("JS_GAIN_DEFAULT", 1.0)
+    dec, inc = 1 << GAIN_DEC_BUTTON, 1 << GAIN_INC_BUTTON
+    sub.manual_control_gate(0.0, 255, 1, dec)  # disarmed: ArduSub acts on the buttons all the same
+    sub.manual_control_gate(0.1, 255, 1, dec)  # held: not a press
+    assert sub.gain == 0.75 and sub.events == ["#Gain is 75%"]  # (1 - 0.25) / (4 - 1) a step
+    sub.manual_control_gate(0.2, 255, 1, 0)
+    sub.manual_control_gate(0.3, 255, 1, dec)
+    sub.manual_control_gate(0.4, 254, 1, 0)
+    sub.manual_control_gate(0.5, 254, 1, dec)  # not its ground station's
+    assert sub.gain == 0.5 and sub.thrust_chain(chain).pilot_gain == 0.5
+    for t in (0.6, 0.8, 1.0):
+        sub.manual_control_gate(t, 255, 1, 0)
+        sub.manual_control_gate(t + 0.1, 255, 1, dec)
+    assert sub.gain == 0.25 and sub.events[-1] == "#Gain is 25%"  # held at JS_GAIN_MIN
+    sub.manual_control_gate(1.2, 255, 1, inc)
+    assert sub.gain == 0.5
+    sub.set_param("JS_GAIN_DEFAULT", 1.0)
+    assert sub.gain == 0.5  # the buttons' gain is what flies until a reboot
+    sub.set_param("JS_GAIN_STEPS", 1.0)
+    sub.step_gain(-1)
+    assert sub.gain == 1.0  # one step: JS_GAIN_DEFAULT within its bounds

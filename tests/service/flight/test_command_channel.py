@@ -1,3 +1,5 @@
+import pytest
+
 from auv_npc.protocol.command import as_sent
 from auv_npc.service.control.config import preset
 from auv_npc.service.flight.command_channel import ChainChannel, LinearChannel, command_channel
@@ -29,3 +31,19 @@ def test_the_linear_channel_is_todays() -> None:
     channel = LinearChannel(HEAVY.full_scale, HEAVY.manual_control.z, 1)
     assert channel.delivered((10.0, 1.0, 0.5)) == as_sent((10.0, 1.0, 0.5), HEAVY.full_scale)
     assert channel.encode((86.0, 0.0, 0.0)).x == 1000
+
+
+def test_at_half_the_pilot_gain_the_sticks_double_and_deliver_what_they_did() -> None:
+    channel = command_channel(preset("default"), HEAVY, 1)
+    assert isinstance(channel, ChainChannel)
+    wanted = (20.0, -5.0, 0.4)  # well inside half the thrust
+    full = channel.encode(channel.delivered(wanted))
+    channel.follow_gain(0.5)
+    got = channel.delivered(wanted)
+    half = channel.encode(got)
+    assert channel.chain.wrench((half.x, half.y, 500, half.r))[:3] == got
+    assert got == pytest.approx(wanted, abs=0.5)
+    assert abs(half.x) == pytest.approx(2 * abs(full.x), abs=3)
+    most = channel.delivered((86.0, 0.0, 0.0))[0]
+    channel.follow_gain(1.0)
+    assert most == pytest.approx(0.5 * channel.delivered((86.0, 0.0, 0.0))[0], rel=0.05)
