@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 
+GAIN_TOLERANCE = 0.01  # two pilot gains within this are one (the text carries whole percent)
 # ArduSub's default_js_buttons: gain_inc on button 11, gain_dec on button 12 (their unshifted functions)
 GAIN_INC_BUTTON, GAIN_DEC_BUTTON = 11, 12
 _GAIN_TEXT = re.compile(r"#Gain(?: is|:) *(\d{1,3})%")

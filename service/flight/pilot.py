@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from auv_npc.protocol.command import neutral
 from auv_npc.protocol.messages import ManualControl
+from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
 from auv_npc.service.actions import Emit
 from auv_npc.service.control.config import ControllerConfig, Damping, preset
 from auv_npc.service.control.controller import Controller
@@ -29,7 +30,6 @@ from auv_npc.service.flight.intake import ACCEPTED, Intake
 from auv_npc.service.mission import DepthSample, MissionItem, MissionReference
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.mission.navigation import GeoOrigin
-from auv_npc.service.supervisor.preflight_checks import GAIN_TOLERANCE
 from auv_npc.vehicles.profile import VehicleProfile
 
 NEUTRAL_WRENCH = (0.0, 0.0, 0.0)

@@ -17,13 +17,13 @@ from auv_npc.protocol.ids import (
     EKF_UNINITIALIZED,
     MAV_TYPE_SUBMARINE,
 )
+from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain
 from auv_npc.vehicles.profile_file import FRAME_CONFIGS
 
 FRAME_PARAM = "FRAME_CONFIG"
 # ArduSub's joystick parameters: the pilot gain it boots with scales MANUAL_CONTROL, JS_THR_GAIN the throttle
 GAIN_PARAMS = tuple(JOYSTICK_DEFAULTS)
-GAIN_TOLERANCE = 0.01
 STALE_S = 3.0  # wall time: generous, a lockstep SITL not yet answered steps once a second
 RATE_SLACK = 1.5  # the position stream may come this much slower than asked (vehicle time) and pass
 FRAME_NAMES = {v: k for k, v in FRAME_CONFIGS.items()}
