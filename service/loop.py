@@ -111,6 +111,7 @@ class ServiceLoop(Dispatch):
             self.stats.states_expired += 1
             return
         intake = self.intake.accept(state)
+        rebooted = self.pilot.on_vehicle_reboot() if intake.verdict is Verdict.REBOOT else None
         answer, actions = self.sup.on_state(now, intake)
         for a in actions:
             if isinstance(a, Engage):
@@ -140,7 +141,8 @@ class ServiceLoop(Dispatch):
         self._waited = False  # only the batch's first state can have waited for the rehearsal
         if intake.verdict is not Verdict.INVALID:  # the intake found its values finite
             self._latest = (state, flight.depth_ref)
-        self.execute([a for a in actions if not isinstance(a, RestartController | Engage)], now)
+        later = [a for a in actions if not isinstance(a, RestartController | Engage)]
+        self.execute([*later, rebooted] if rebooted is not None else later, now)
         if flight.event is not None:
             self.execute([flight.event], now)
             if flight.event.name == DIVERGED:

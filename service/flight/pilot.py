@@ -158,6 +158,16 @@ class Pilot:
             fields={"gain": gain, "most_surge_n": surge},
         )
 
+    def on_vehicle_reboot(self) -> Emit | None:
+        """ArduSub boots with the gain of its parameters, which the preflight checked is the profile's: a gain
+        followed before the restart is gone. None: the sticks were computed for that gain already."""
+        gain, channel = self._profile_gain(), self.channel
+        if gain is None or not isinstance(channel, ChainChannel) or channel.chain.pilot_gain == gain:
+            return None
+        channel.follow_gain(gain)
+        text = f"the vehicle restarted: ArduSub's pilot gain is the profile's {gain * 100:.0f} % again"
+        return Emit("info", "pilot_gain", text, fields={"gain": gain})
+
     def _profile_gain(self) -> float | None:
         chain = self.profile.thrust_chain()
         return None if chain is None else chain.pilot_gain

@@ -35,3 +35,11 @@ def test_on_a_linear_channel_the_gain_is_said_not_followed() -> None:
     said = pilot.follow_pilot_gain(0.5)
     assert said is not None and said.level == "warn" and "do not follow it" in said.message
     assert preset("default-current").actuators == "thrust_chain"  # the linear channel came from --full-scale
+
+
+def test_after_a_vehicle_restart_the_sticks_are_for_the_boot_gain_again() -> None:
+    pilot = _pilot()
+    assert pilot.on_vehicle_reboot() is None  # nothing followed: nothing to undo
+    pilot.follow_pilot_gain(0.5)
+    said = pilot.on_vehicle_reboot()
+    assert said is not None and "restarted" in said.message and pilot.channel.chain.pilot_gain == 1.0
