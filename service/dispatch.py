@@ -44,6 +44,7 @@ from auv_npc.service.actions import (
     SendStatustext,
     SendTimesync,
 )
+from auv_npc.service.flight import pilot_gain
 from auv_npc.service.flight.pilot import Flight
 from auv_npc.service.link.vehicle_link import FromOther
 from auv_npc.service.mission.navigation import GeoOrigin, local_north_east
@@ -111,10 +112,10 @@ class Dispatch:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
-            gain = gain_from_text(msg.text)
-            followed = None if gain is None else self.pilot.follow_pilot_gain(gain)
-            if followed is not None:
-                self.execute([followed], now)
+            said = gain_from_text(msg.text)
+            if said is not None:
+                followed = pilot_gain.follow(self.pilot.channel, self.pilot.profile, said, self._joystick())
+                self.execute([followed] if followed is not None else [], now)
         elif isinstance(msg, EkfStatusReport):
             self.sup.preflight.ekf(msg.flags)
         elif isinstance(msg, GpsGlobalOrigin):
@@ -125,6 +126,13 @@ class Dispatch:
             self.sup.preflight.position(now, msg.time_boot_ms / 1000.0)
         elif isinstance(msg, Attitude):
             self.sup.preflight.attitude(now)
+
+    def _joystick(self) -> dict[str, float]:
+        """The joystick parameters the preflight read from the vehicle (empty until they come)."""
+        return dict(self.sup.preflight.obs.joystick)
+
+    def _after_reboot(self) -> Emit | None:
+        return pilot_gain.after_reboot(self.pilot.channel, self.pilot.profile, self._joystick())
 
     def _usbl_fix(self, msg: GpsRawInt) -> None:
         """A position fix (a USBL's, fed to the autopilot as GPS) about the vehicle's origin, to the pilot."""

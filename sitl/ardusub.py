@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
 from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON, gain_text
-from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain
+from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, gain_bounds, stepped_gain
 from auv_npc.vehicles.thrust_chain import ThrustChain
 
 MODES = frozenset({MODE_STABILIZE, MODE_ALT_HOLD, MODE_MANUAL})  # the modes this vehicle has
@@ -96,16 +96,14 @@ class SubState:
     def step_gain(self, step: int) -> None:
         """ArduSub's gain_inc (+1) and gain_dec (-1): the bounds held in range (and saved), one step of
         (max - min) / (steps - 1) within them, and the new gain told to the ground station."""
-        low = min(max(self.params["JS_GAIN_MIN"], 0.10), 0.80)
-        high = min(max(self.params["JS_GAIN_MAX"], low), 1.0)
-        steps = min(max(int(self.params["JS_GAIN_STEPS"]), 1), 10)
+        low, high, steps = gain_bounds(self.params)
         self.params.update(JS_GAIN_MIN=low, JS_GAIN_MAX=high, JS_GAIN_STEPS=float(steps))
-        if steps == 1:
-            gain = min(max(self.params["JS_GAIN_DEFAULT"], low), high)
-        else:
-            gain = min(max(self.gain + step * (high - low) / (steps - 1), low), high)
-        self.pilot_gain = gain
-        self.events.append(gain_text(gain))
+        self.pilot_gain = stepped_gain(self.gain, step, self.params)
+        self.events.append(gain_text(self.pilot_gain))
+
+    def restart_joystick(self) -> None:
+        """The autopilot restarted: the gain is the one it boots with again."""
+        self.pilot_gain, self.buttons = None, 0
 
     @property
     def gain(self) -> float:

@@ -50,6 +50,7 @@ class FaultPlan:
     def __init__(self, injections: tuple[Injection, ...]) -> None:
         self._pending = sorted(injections, key=lambda i: i.at)
         self._reboot_at: float | None = None
+        self.just_rebooted = False  # the last apply restarted the autopilot
         self.done: list[Injection] = []
 
     def apply(self, t: float, messages: list[Message]) -> list[Message]:
@@ -60,6 +61,7 @@ class FaultPlan:
             self.done.append(i)
             if i.kind == "reboot":
                 self._reboot_at = t
+        self.just_rebooted = any(i.kind == "reboot" for i in once)
         kinds = {i.kind for i in once if i.kind != "reboot"}
         if not kinds and self._reboot_at is None:
             return messages  # the common case, every step of a run without faults: nothing to rewrite

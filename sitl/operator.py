@@ -3,8 +3,8 @@
 The scripted operator stands in for a person at the ground station: at START it switches to STABILIZE with
 the sticks at rest (and presses the joystick's gain buttons `gain_presses` times, a negative count
 gain_dec: the gain stays so after the hand-back, as ArduSub's does), and after DURATION hands back in
-MANUAL. The mode log answers "in which mode was the
-state sent that this answer is for", which pipelined lockstep needs (answers arrive after later changes).
+MANUAL. The mode log answers "in which mode was the state sent that this answer is for", which pipelined
+lockstep needs (answers arrive after later changes).
 """
 
 from __future__ import annotations

@@ -75,6 +75,37 @@ def boot_gain(params: Mapping[str, float]) -> float:
     return _constrain(gain, 0.1, 1.0)
 
 
+def gain_bounds(params: Mapping[str, float]) -> tuple[float, float, int]:
+    """JS_GAIN_MIN, JS_GAIN_MAX and JS_GAIN_STEPS as ArduSub holds them before a gain button acts (and
+    saves them so): min in [0.1, 0.8], max in [min, 1], steps in [1, 10]."""
+    low = _constrain(params["JS_GAIN_MIN"], 0.10, 0.80)
+    high = _constrain(params["JS_GAIN_MAX"], low, 1.0)
+    return low, high, min(max(int(params["JS_GAIN_STEPS"]), 1), 10)
+
+
+def stepped_gain(gain: float, step: int, params: Mapping[str, float]) -> float:
+    """ArduSub's gain_inc (+1) and gain_dec (-1) from `gain`: one step of (max - min) / (steps - 1) within
+    the bounds; with one step, JS_GAIN_DEFAULT within them."""
+    low, high, steps = gain_bounds(params)
+    if steps == 1:
+        return _constrain(params["JS_GAIN_DEFAULT"], low, high)
+    return _constrain(gain + step * (high - low) / (steps - 1), low, high)
+
+
+def button_gains(params: Mapping[str, float]) -> tuple[float, ...]:
+    """Every gain the joystick's buttons can leave: the steps from JS_GAIN_MIN to JS_GAIN_MAX, the one-step
+    gain, and gain_toggle's 0.5 and 1."""
+    low, high, steps = gain_bounds(params)
+    grid = [low + k * (high - low) / (steps - 1) for k in range(steps)] if steps > 1 else []
+    return (*grid, stepped_gain(low, 1, params), 0.5, 1.0)
+
+
+def button_gain(said: float, params: Mapping[str, float]) -> float | None:
+    """The gain the buttons can have left that a whole-percent report of `said` names, None if none."""
+    nearest = min(button_gains(params), key=lambda g: abs(g - said))
+    return nearest if abs(nearest - said) <= 0.005 + 1e-9 else None
+
+
 def _constrain(value: float, low: float, high: float) -> float:
     """ArduPilot's constrain_float: the low bound is tested first (it wins where low > high)."""
     return low if value < low else high if value > high else value

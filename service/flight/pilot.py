@@ -16,14 +16,13 @@ from dataclasses import dataclass
 
 from auv_npc.protocol.command import neutral
 from auv_npc.protocol.messages import ManualControl
-from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
 from auv_npc.service.actions import Emit
 from auv_npc.service.control.config import ControllerConfig, Damping, preset
 from auv_npc.service.control.controller import Controller
 from auv_npc.service.control.output import ControllerDiverged, ControllerInputError, ControlOutput
 from auv_npc.service.control.reference import CONTROL_PERIOD_S
 from auv_npc.service.estimation.fix_fusion import FixFusionConfig
-from auv_npc.service.flight.command_channel import ChainChannel, command_channel
+from auv_npc.service.flight.command_channel import command_channel
 from auv_npc.service.flight.depth_hold import DepthHold
 from auv_npc.service.flight.fix_intake import FixIntake
 from auv_npc.service.flight.intake import ACCEPTED, Intake
@@ -129,48 +128,6 @@ class Pilot:
         if self.reference is not None:
             twin.controller = self._controller(self.reference)
         return twin
-
-    def follow_pilot_gain(self, gain: float) -> Emit | None:
-        """The vehicle told of a new pilot gain (protocol/pilot_gain.py): on the thrust chain the sticks
-        follow it; on a linear channel they cannot, and the event says so. None: the gain it already had."""
-        channel, profile_gain = self.channel, self._profile_gain()
-        shown = f"{gain * 100:.0f} %"
-        if not isinstance(channel, ChainChannel):
-            return Emit(
-                "warn",
-                "pilot_gain",
-                f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons); the commands are "
-                "linear in force (--full-scale or default-linear) and do not follow it",
-                fields={"gain": gain},
-            )
-        if abs(channel.chain.pilot_gain - gain) < 1e-9:
-            return None
-        channel.follow_gain(gain)
-        surge = channel.chain.wrench((1000, 0, 500, 0))[0]  # full stick ahead: the most surge there is now
-        if profile_gain is not None and abs(gain - profile_gain) <= GAIN_TOLERANCE:
-            back = f"ArduSub's pilot gain is back to the profile's {shown}"
-            return Emit("info", "pilot_gain", back, fields={"gain": gain, "most_surge_n": surge})
-        return Emit(
-            "warn",
-            "pilot_gain",
-            f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons; the profile's is "
-            f"{(profile_gain or 0.0) * 100:.0f} %): the sticks follow it; the most surge is {surge:.0f} N",
-            fields={"gain": gain, "most_surge_n": surge},
-        )
-
-    def on_vehicle_reboot(self) -> Emit | None:
-        """ArduSub boots with the gain of its parameters, which the preflight checked is the profile's: a gain
-        followed before the restart is gone. None: the sticks were computed for that gain already."""
-        gain, channel = self._profile_gain(), self.channel
-        if gain is None or not isinstance(channel, ChainChannel) or channel.chain.pilot_gain == gain:
-            return None
-        channel.follow_gain(gain)
-        text = f"the vehicle restarted: ArduSub's pilot gain is the profile's {gain * 100:.0f} % again"
-        return Emit("info", "pilot_gain", text, fields={"gain": gain})
-
-    def _profile_gain(self) -> float | None:
-        chain = self.profile.thrust_chain()
-        return None if chain is None else chain.pilot_gain
 
     def engage(self, intake: Intake, depth: float) -> None:
         """Guidance engages: the first time, the mission is laid out from the vehicle's position."""

@@ -56,3 +56,14 @@ def test_the_gain_ardusub_boots_with_and_the_throttle_gain() -> None:
         boot_gain({**params, "JS_GAIN_STEPS": math.nan})
     full = stick_inputs(0, 0, 1000, 0, 1.0)
     assert stick_inputs(0, 0, 1000, 0, 1.0, throttle_gain=0.5)[3] == pytest.approx(full[3] / 2)
+
+
+def test_the_gains_the_buttons_can_leave_and_the_one_a_rounded_report_names() -> None:
+    from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, button_gain, button_gains, stepped_gain
+
+    params = dict(JOYSTICK_DEFAULTS)  # 0.25 to 1 in 4 steps
+    assert button_gains(params)[:4] == (0.25, 0.5, 0.75, 1.0)
+    assert stepped_gain(1.0, 1, params) == 1.0 and stepped_gain(0.25, -1, params) == 0.25  # held in bounds
+    assert button_gain(0.75, params) == 0.75 and button_gain(0.6, params) is None
+    odd = {**params, "JS_GAIN_MIN": 0.05, "JS_GAIN_MAX": 2.0}  # held to [0.1, 1] as ArduSub holds them
+    assert button_gains(odd)[0] == 0.1 and button_gains(odd)[3] == 1.0

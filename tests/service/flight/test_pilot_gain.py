@@ -1,45 +1,68 @@
-"""The pilot follows the gain ArduSub says its joystick's buttons set (protocol/pilot_gain.py)."""
+"""The sticks follow the gain ArduSub says its joystick's buttons set, believed only as one they can set."""
+
+import pytest
 
 from auv_npc.service.control.config import preset
-from auv_npc.service.flight.command_channel import ChainChannel
-from auv_npc.service.flight.pilot import Pilot, controller_config
-from auv_npc.service.mission.catalogue import MissionSpec
+from auv_npc.service.flight.command_channel import ChainChannel, command_channel
+from auv_npc.service.flight.pilot_gain import after_reboot, follow
+from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS
 from auv_npc.vehicles.profile import load_profile
 
 HEAVY = load_profile("bluerov2-heavy")
+JOYSTICK = {**JOYSTICK_DEFAULTS, "JS_GAIN_DEFAULT": 1.0}  # what the preflight read: 0.25 to 1 in 4 steps
 
 
-def _pilot(full_scale: tuple[float, float, float] | None = None) -> Pilot:
-    config = controller_config("default-current", HEAVY, 0.5)
-    return Pilot(config, MissionSpec("paper-circle"), HEAVY, 1, full_scale)
+def _chain() -> ChainChannel:
+    channel = command_channel(preset("default-current"), HEAVY, 1)
+    assert isinstance(channel, ChainChannel)
+    return channel
 
 
 def test_a_lower_gain_is_followed_and_said_with_the_surge_left_and_the_profiles_gain_is_back() -> None:
-    pilot = _pilot()
-    assert isinstance(pilot.channel, ChainChannel)
+    channel = _chain()
     wanted = (20.0, -5.0, 0.4)
-    before = pilot.channel.encode(pilot.channel.delivered(wanted))
-    said = pilot.follow_pilot_gain(0.5)
+    before = channel.encode(channel.delivered(wanted))
+    said = follow(channel, HEAVY, 0.5, JOYSTICK)
     assert said is not None and said.level == "warn" and said.name == "pilot_gain"
     assert "now 50 %" in said.message and "the most surge is 37 N" in said.message  # 77 N at 100 %
-    assert pilot.channel.chain.pilot_gain == 0.5
-    assert abs(pilot.channel.encode(pilot.channel.delivered(wanted)).x) > 1.9 * abs(before.x)
-    assert pilot.follow_pilot_gain(0.5) is None  # told again: nothing new
-    back = pilot.follow_pilot_gain(1.0)
+    assert channel.chain.pilot_gain == 0.5
+    assert abs(channel.encode(channel.delivered(wanted)).x) > 1.9 * abs(before.x)
+    assert follow(channel, HEAVY, 0.5, JOYSTICK) is None  # told again: nothing new
+    back = follow(channel, HEAVY, 1.0, JOYSTICK)
     assert back is not None and back.level == "info" and "back to the profile's 100 %" in back.message
-    assert pilot.channel.encode(pilot.channel.delivered(wanted)) == before
+    assert channel.encode(channel.delivered(wanted)) == before
+
+
+def test_a_gain_the_buttons_cannot_give_or_any_before_the_parameters_came_is_refused() -> None:
+    channel = _chain()
+    for said in (0.1, 0.6):  # below JS_GAIN_MIN; between two steps
+        refused = follow(channel, HEAVY, said, JOYSTICK)
+        assert refused is not None and "ignored" in refused.message and channel.chain.pilot_gain == 1.0
+    unknown = follow(channel, HEAVY, 0.5, {})
+    assert unknown is not None and "not known" in unknown.message and channel.chain.pilot_gain == 1.0
+
+
+def test_the_gain_followed_is_the_step_the_rounded_text_names() -> None:
+    channel = _chain()
+    seven = {**JOYSTICK, "JS_GAIN_STEPS": 7.0}  # steps of 0.125: "#Gain is 88%" is 0.875
+    follow(channel, HEAVY, 0.88, seven)
+    assert channel.chain.pilot_gain == 0.875
+    follow(channel, HEAVY, 0.5, seven)  # gain_toggle's 0.5 is off this grid, and still a gain it gives
+    assert channel.chain.pilot_gain == 0.5
 
 
 def test_on_a_linear_channel_the_gain_is_said_not_followed() -> None:
-    pilot = _pilot(full_scale=(50.0, 50.0, 10.0))
-    said = pilot.follow_pilot_gain(0.5)
+    channel = command_channel(preset("default-current"), HEAVY, 1, (50.0, 50.0, 10.0))
+    said = follow(channel, HEAVY, 0.5, JOYSTICK)
     assert said is not None and said.level == "warn" and "do not follow it" in said.message
-    assert preset("default-current").actuators == "thrust_chain"  # the linear channel came from --full-scale
 
 
-def test_after_a_vehicle_restart_the_sticks_are_for_the_boot_gain_again() -> None:
-    pilot = _pilot()
-    assert pilot.on_vehicle_reboot() is None  # nothing followed: nothing to undo
-    pilot.follow_pilot_gain(0.5)
-    said = pilot.on_vehicle_reboot()
-    assert said is not None and "restarted" in said.message and pilot.channel.chain.pilot_gain == 1.0
+def test_after_a_vehicle_restart_the_sticks_are_for_the_gain_it_boots_with() -> None:
+    channel = _chain()
+    assert after_reboot(channel, HEAVY, JOYSTICK) is None  # nothing followed: nothing to undo
+    follow(channel, HEAVY, 0.5, JOYSTICK)
+    said = after_reboot(channel, HEAVY, JOYSTICK)
+    assert said is not None and "restarted" in said.message and channel.chain.pilot_gain == 1.0
+    follow(channel, HEAVY, 0.5, JOYSTICK)
+    after_reboot(channel, HEAVY, {**JOYSTICK, "JS_GAIN_DEFAULT": 0.75})
+    assert channel.chain.pilot_gain == pytest.approx(0.75)  # its parameters' boot gain

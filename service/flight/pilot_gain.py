@@ -1,0 +1,77 @@
+"""The pilot gain ArduSub runs, followed from what the vehicle says of it (protocol/pilot_gain.py). Pure.
+
+A "#Gain is N%" is believed only as a gain this vehicle's joystick parameters let its buttons leave (the
+preflight read them): the nearest such gain within the text's whole percent, which is then used, not the
+text's rounding. A text that names none is refused, and so is any while the parameters are unknown: a
+garbled or forged text must not scale the sticks. After a restart ArduSub runs the gain it boots with.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
+from auv_npc.service.actions import Emit
+from auv_npc.service.flight.command_channel import ChainChannel, CommandChannel
+from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, button_gain
+from auv_npc.vehicles.profile import VehicleProfile
+
+EVENT = "pilot_gain"
+
+
+def follow(
+    channel: CommandChannel, profile: VehicleProfile, said: float, joystick: Mapping[str, float]
+) -> Emit | None:
+    """The sticks from here on for the gain the vehicle said; the event saying so (None: no change)."""
+    shown = f"{said * 100:.0f} %"
+    if not isinstance(channel, ChainChannel):
+        text = (
+            f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons); the commands are linear in "
+            "force (--full-scale or default-linear) and do not follow it"
+        )
+        return Emit("warn", EVENT, text, fields={"gain": said})
+    if not _known(joystick):
+        text = f"ArduSub says its pilot gain is {shown}; not followed: its joystick parameters are not known"
+        return Emit("warn", EVENT, text, fields={"gain": said})
+    gain = button_gain(said, joystick)
+    if gain is None:
+        text = (
+            f"ArduSub says its pilot gain is {shown}, which its gain buttons cannot give (JS_GAIN_MIN "
+            f"{joystick['JS_GAIN_MIN']:g}, JS_GAIN_MAX {joystick['JS_GAIN_MAX']:g}, JS_GAIN_STEPS "
+            f"{joystick['JS_GAIN_STEPS']:g}): ignored"
+        )
+        return Emit("warn", EVENT, text, fields={"gain": said})
+    if gain == channel.chain.pilot_gain:
+        return None
+    channel.follow_gain(gain)
+    surge = channel.chain.wrench((1000, 0, 500, 0))[0]  # full stick ahead: the most surge there is now
+    fields = {"gain": gain, "most_surge_n": surge}
+    chain = profile.thrust_chain()
+    assert chain is not None  # a chain channel is the profile's chain
+    if abs(gain - chain.pilot_gain) <= GAIN_TOLERANCE:
+        return Emit("info", EVENT, f"ArduSub's pilot gain is back to the profile's {shown}", fields=fields)
+    text = (
+        f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons; the profile's is "
+        f"{chain.pilot_gain * 100:.0f} %): the sticks follow it; the most surge is {surge:.0f} N"
+    )
+    return Emit("warn", EVENT, text, fields=fields)
+
+
+def after_reboot(
+    channel: CommandChannel, profile: VehicleProfile, joystick: Mapping[str, float]
+) -> Emit | None:
+    """The vehicle restarted: the sticks for the gain it boots with (from its parameters, else the profile's,
+    which the preflight checked it is). None: they were for that gain already."""
+    chain = profile.thrust_chain()
+    if chain is None or not isinstance(channel, ChainChannel):
+        return None
+    gain = boot_gain(joystick) if _known(joystick) else chain.pilot_gain
+    if channel.chain.pilot_gain == gain:
+        return None
+    channel.follow_gain(gain)
+    text = f"the vehicle restarted: ArduSub's pilot gain is the one it boots with, {gain * 100:.0f} %"
+    return Emit("info", EVENT, text, fields={"gain": gain})
+
+
+def _known(joystick: Mapping[str, float]) -> bool:
+    return all(name in joystick for name in JOYSTICK_DEFAULTS)
