@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,9 +31,7 @@ def _profile_problem(value: str) -> str | None:
     from auv_npc.vehicles.profile import load_profile, profile_problem  # reads files: not for --help's sake
 
     problem = profile_problem(value)
-    if problem is not None:
-        return problem
-    return _controller_problem(load_profile(value).controller)
+    return problem if problem is not None else _controller_problem(load_profile(value).controller)
 
 
 def _controller_problem(named: str) -> str | None:
@@ -49,8 +48,7 @@ def flown_preset(asked: str | None, profile: str) -> str:
     from auv_npc.vehicles.profile import load_profile  # reads a file: not for --help's sake
 
     named = load_profile(profile).controller
-    problem = _controller_problem(named)
-    if problem is not None:
+    if (problem := _controller_problem(named)) is not None:
         raise ValueError(f"vehicle profile {profile}: {problem}")
     return named or "default"
 
@@ -71,8 +69,7 @@ class ServiceConfig:
     )
     preset: str | None = setting(
         None,
-        "controller preset (default: the vehicle profile's controller: default-current for bluerov2-heavy, "
-        "default for a profile that names none)",
+        "controller preset (default: the one the vehicle profile names as its controller, else default)",
         choices=PRESET_NAMES,
     )
     delay: float = setting(
@@ -233,8 +230,9 @@ class ServiceConfig:
     def control_period(self) -> float:
         return 1.0 / self.rate_hz
 
-    @property
+    @functools.cached_property
     def flown_preset(self) -> str:
+        """Resolved once: a profile file edited mid-run does not change what the records say flew."""
         return flown_preset(self.preset, self.profile)
 
 

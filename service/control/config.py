@@ -252,8 +252,8 @@ PRESETS: dict[str, ControllerConfig] = {
     "default": _DEFAULT,
     # The default with the current model, learning past the observer and a share of each innovation taken
     # as the water (issue 22): better on the Heavy in a current and on INFANTE's everything at once, no
-    # divergence measured; not the default, as INFANTE's gusts at d = 2 s are worse with it
-    # (docs/controller.md, "Why it is not the default (yet)")
+    # divergence measured; the Heavy's profile flies it, INFANTE's does not, as its gusts at d = 2 s are
+    # worse with it (docs/controller.md, "Which preset flies a vehicle")
     "default-current": _DEFAULT.replace(
         physics=dataclasses.replace(
             _DEFAULT.physics, current_bandwidth=2.0, learn_past_observer=True, current_share=0.3

@@ -54,21 +54,18 @@ def test_bluerov2_lawnmower_at_half_a_second_of_delay_holds_track_and_depth(tmp_
     assert (tmp_path / "latest" / "mission.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize(
-    ("delay", "preset"),
-    # the profile's default-current: cross-track measured 0.075 m (d = 0.5 s) and 0.110 m (d = 2 s); `default`
-    # 0.089 m and 0.159 m, over the target at d = 2 s
-    [("0.5", None), ("2", None)],
-)
+# the profile's default-current: cross-track measured 0.075 m (d = 0.5 s) and 0.110 m (d = 2 s); `default`
+# 0.089 m and 0.159 m, over the target at d = 2 s
+@pytest.mark.parametrize("delay", ["0.5", "2"])
 def test_bluerov2_lawnmower_on_the_full_fidelity_plant_holds_track_on_the_truth(
-    tmp_path: Path, delay: str, preset: str | None
+    tmp_path: Path, delay: str
 ) -> None:
     """Issue 22: ArduSub's thrust chain, a 0.15 m/s current turning with gusts, and navigation on a DVL, a
     biased compass and late USBL fixes with outliers. Scored where the vehicle really was, after the first
     leg, turns included."""
     world = ["--water", "0.15", "0", "0.225", "0.05", "10", "--navigation", "dvl-usbl"]
     rov = ["--profile", "bluerov2-heavy", "--delay", delay]
-    serve = [*rov, "--mission", "lawnmower", *(["--preset", preset] if preset else [])]
+    serve = [*rov, "--mission", "lawnmower"]
     metrics, sitl = _lockstep(tmp_path, [*rov, "--start", "0", "0", "0", *world], serve)
     assert metrics["stop_reason"].startswith("mission flown to its end") and sitl["missed_deadlines"] == 0
     assert metrics["events"]["usbl_fixes"] == 1  # the service fused the raw fixes
