@@ -41,9 +41,9 @@ from auv_npc.protocol.messages import (
 )
 from auv_npc.protocol.state import state_messages
 from auv_npc.sitl.ardusub import SubState
-from auv_npc.sitl.dynamics import Environment, PlantState, ground_velocity
+from auv_npc.sitl.dynamics import Environment, PlantState
 from auv_npc.sitl.heave import HeaveState
-from auv_npc.sitl.rigid_body import LEVEL, TiltState
+from auv_npc.sitl.rigid_body import LEVEL, TiltState, estimated_velocity
 from auv_npc.sitl.settings import SitlConfig
 from auv_npc.sitl.streams import (
     ATTITUDE,
@@ -145,14 +145,16 @@ def stream_message(
     tilt: TiltState = LEVEL,
 ) -> list[Message]:
     """The stream message `msg_id` of the current simulated state (in `current` when the water moves), or
-    of the autopilot's estimate of it (`navigated`: pose and body velocity, sitl/navigation.py)."""
+    of the autopilot's estimate of it (`navigated`: pose and the velocity in the heading's frame,
+    sitl/navigation.py). An estimator knows the attitude: a tilted hull's velocity is turned by all of it,
+    and vz is the depth rate (rigid_body.estimated_velocity)."""
+    velocity, heave_rate = estimated_velocity(env, state, heave, tilt, current)
     if navigated is not None:
         pose, velocity = navigated
     else:
         pose = (state[0], state[1], state[2])
-        velocity = ground_velocity(env, state, current)
     vn, ve, _ = body_to_earth(pose[2], velocity[0], velocity[1], 0.0)
-    depth, heave_rate = heave[0], heave[1]
+    depth = heave[0]
     if msg_id == ATTITUDE:
         attitude = state_report(t, pose, depth, velocity, heave_rate)[0]
         if tilt == LEVEL:

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState
+from auv_npc.sitl.dynamics import Environment, InfanteParams, PlantState, ground_velocity
 from auv_npc.sitl.heave import HeaveParams, HeaveState
 from auv_npc.vehicles.profile import RollPitch
 
@@ -118,9 +118,7 @@ class RigidBody:
         )
         # body to NED (zyx): its third row is the earth's down axis in the body, which the weight and the
         # buoyancy act along: (-sin theta, cos theta sin phi, cos theta cos phi)
-        r00, r01, r02 = 1.0 - 2.0 * (e2 * e2 + e3 * e3), 2.0 * (e1 * e2 - e0 * e3), 2.0 * (e1 * e3 + e0 * e2)
-        r10, r11, r12 = 2.0 * (e1 * e2 + e0 * e3), 1.0 - 2.0 * (e1 * e1 + e3 * e3), 2.0 * (e2 * e3 - e0 * e1)
-        r20, r21, r22 = 2.0 * (e1 * e3 - e0 * e2), 2.0 * (e2 * e3 + e0 * e1), 1.0 - 2.0 * (e1 * e1 + e2 * e2)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(e0, e1, e2, e3)
         net, right = hv.buoyancy_offset, rp.righting_moment  # W - B (down), B * BG
         restoring = (-net * r20, -net * r21, -net * r22, right * r21, -right * r20, 0.0)
         f = [tau[i] - coriolis[i] - damping[i] - restoring[i] for i in range(6)]
@@ -150,7 +148,7 @@ class RigidBody:
         current = self._c if current is None else current
         command = _clip(command, self._env.saturation, self._heave.z_limit)
         x, y, psi, u, v, r, xa, ya, na = planar
-        attitude = tilt[4:8] if len(tilt) == 8 else _quaternion(tilt[0], tilt[1], psi)
+        attitude = tilt[4:8] if carries_attitude(tilt) else quaternion(tilt[0], tilt[1], psi)
         s = [x, y, *attitude, u, v, r, xa, ya, na, *heave, tilt[2], tilt[3]]
         k1 = self.rate(s, command, current, external)
         k2 = self.rate([a + 0.5 * h * b for a, b in zip(s, k1, strict=True)], command, current, external)
@@ -172,7 +170,45 @@ class RigidBody:
         )
 
 
-def _quaternion(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
+def estimated_velocity(
+    env: Environment,
+    planar: PlantState,
+    heave: HeaveState,
+    tilt: TiltState,
+    current: tuple[float, float] | None = None,
+) -> tuple[tuple[float, float, float], float]:
+    """The velocity over ground an autopilot's estimator reports, which knows the attitude: (u, v) the earth's
+    horizontal velocity in the heading's frame, the body's yaw rate r, and the depth rate. Level (a planar
+    hull), that is the body's (u, v) plus the water's, and the heave model's rate; tilted, the body's
+    (u, v, w) turned by the whole attitude first. The water: `current` (north, east), else the
+    environment's."""
+    if not carries_attitude(tilt):
+        return ground_velocity(env, planar, current), heave[1]
+    current = (env.current_north, env.current_east) if current is None else current
+    psi, u, v, r = planar[2], planar[3], planar[4], planar[5]
+    c, sn = math.cos(psi), math.sin(psi)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(*tilt[4:8])
+    w = heave[1]
+    north = r00 * u + r01 * v + r02 * w + current[0]
+    east = r10 * u + r11 * v + r12 * w + current[1]
+    return (c * north + sn * east, -sn * north + c * east, r), r20 * u + r21 * v + r22 * w
+
+
+def _body_to_ned(e0: float, e1: float, e2: float, e3: float) -> tuple[float, ...]:
+    """The rotation of a unit quaternion (w, x, y, z), body to NED, row by row."""
+    return (
+        1.0 - 2.0 * (e2 * e2 + e3 * e3), 2.0 * (e1 * e2 - e0 * e3), 2.0 * (e1 * e3 + e0 * e2),
+        2.0 * (e1 * e2 + e0 * e3), 1.0 - 2.0 * (e1 * e1 + e3 * e3), 2.0 * (e2 * e3 - e0 * e1),
+        2.0 * (e1 * e3 - e0 * e2), 2.0 * (e2 * e3 + e0 * e1), 1.0 - 2.0 * (e1 * e1 + e2 * e2),
+    )  # fmt: skip
+
+
+def carries_attitude(tilt: TiltState) -> bool:
+    """A tilt after a 6-DOF step: it carries the attitude's quaternion besides its read-out."""
+    return len(tilt) == 8
+
+
+def quaternion(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
     """The unit quaternion (w, x, y, z) of zyx Euler angles: yaw, then pitch, then roll."""
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
     cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)

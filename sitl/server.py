@@ -34,7 +34,7 @@ from auv_npc.protocol.transport import Transport
 from auv_npc.sitl import reports
 from auv_npc.sitl.boot import boot_vehicle
 from auv_npc.sitl.clocks import PHYSICS_STEP_S, WaitWatch, run_lockstep, run_realtime
-from auv_npc.sitl.dynamics import PlantState, ground_velocity, initial_state
+from auv_npc.sitl.dynamics import PlantState, initial_state
 from auv_npc.sitl.faults import FaultPlan, parse_injection
 from auv_npc.sitl.gcs import GroundStationHandler
 from auv_npc.sitl.heave import HeaveState, heave_state
@@ -45,7 +45,7 @@ from auv_npc.sitl.mission_store import MissionStore
 from auv_npc.sitl.navigation import NavigationSchedule
 from auv_npc.sitl.operator import ModeLog, ScriptedOperator
 from auv_npc.sitl.plant import step
-from auv_npc.sitl.rigid_body import LEVEL
+from auv_npc.sitl.rigid_body import LEVEL, estimated_velocity
 from auv_npc.sitl.run_report import sitl_report
 from auv_npc.sitl.sensor_noise import SensorNoise
 from auv_npc.sitl.settings import SitlConfig
@@ -107,9 +107,6 @@ class SitlServer:
         self.downlink.config = self.uplink.config = link_from_params(self.sub.params)
 
     # ---- sending -------------------------------------------------------------------------------------------
-    def _send(self, msg: Message) -> None:
-        self.transport.send(msg)
-
     def deliver(self) -> None:
         """Send the bundles due now; in lockstep, note each new state the peer will answer."""
         for bundle in self.downlink.due(self.t):
@@ -139,6 +136,8 @@ class SitlServer:
         if due:
             truth = [m for msg_id in due for m in self._message(msg_id)]
             messages = self.faults.apply(self.t, self.noise.report(self._noise_rng, truth))
+            if self.faults.just_rebooted:
+                self.sub.restart_joystick()
             payloads = [self.codec.encode(m) for m in messages]
             is_state = set(due) >= STATE_BUNDLE and self.config.has_position
             self.downlink.push(self.t, payloads, is_state=is_state)
@@ -148,9 +147,9 @@ class SitlServer:
 
     def flush_events(self) -> None:
         for text in self.sub.events:
-            self._send(Statustext(SEVERITY_WARNING, text[:50]))
+            self.transport.send(Statustext(SEVERITY_WARNING, text[:50]))
             log.info("vehicle: %s at t=%.2f s", text, self.t)
-            self._send(reports.heartbeat(self.sub))  # arming and failsafe changes are visible at once
+            self.transport.send(reports.heartbeat(self.sub))  # arming, failsafe changes are seen at once
         self.sub.events.clear()
 
     def heartbeat_if_due(self) -> None:
@@ -158,13 +157,13 @@ class SitlServer:
         run on wall time: in lockstep simulated time stands still until a peer asks for the state)."""
         now = time.monotonic()
         for out in self.missions.tick(now):
-            self._send(out)
+            self.transport.send(out)
         for text in self.missions.events:
             log.info("mission: %s", text)
         self.missions.events.clear()
         if now - self._last_heartbeat_wall >= self.streams.heartbeat_interval():
             self._last_heartbeat_wall = now
-            self._send(reports.heartbeat(self.sub))
+            self.transport.send(reports.heartbeat(self.sub))
 
     # ---- receiving -----------------------------------------------------------------------------------------
     def _handle(self, frame: Frame) -> None:
@@ -187,7 +186,7 @@ class SitlServer:
         src = (frame.src_system, frame.src_component)
         if self.missions.wants(msg):
             for out in self.missions.handle(msg, src, time.monotonic()):
-                self._send(out)
+                self.transport.send(out)
             return
         if isinstance(msg, CommandLong) and msg.target_system in (0, self.sub.sysid):
             replies = answer_command(msg, src, self.home, self.t) or self.current_item.answer(
@@ -195,7 +194,7 @@ class SitlServer:
             )
             if replies is not None:  # home or the local origin asked for
                 for out in replies:
-                    self._send(out)
+                    self.transport.send(out)
                 return
         mode_before = self.sub.mode
         reply = self.gcs.handle(msg, src, self.t)
@@ -207,14 +206,14 @@ class SitlServer:
                 msg.req_message_rate,
             )
         for out in reply.messages:
-            self._send(out)
+            self.transport.send(out)
         for msg_id in reply.send_now:
             for out in self._message(msg_id):
-                self._send(out)
+                self.transport.send(out)
         if reply.stop_thrust or (self.sub.mode != mode_before and not self.sub.in_manual):
             self._stop_thrust()  # disarmed, or the pilot took over with sticks at rest
         if reply.heartbeat:
-            self._send(reports.heartbeat(self.sub))
+            self.transport.send(reports.heartbeat(self.sub))
         if reply.link_params:
             self._apply_link_params()
         if isinstance(msg, SetupSigning):
@@ -263,7 +262,8 @@ class SitlServer:
             self._stop_thrust()
         command = self.uplink.advance(self.t) if self.sub.armed else REST
         current = self.water.advance(self.t)
-        self.navigation.advance(self.t, self.state[:3], ground_velocity(self.plant.env, self.state, current))
+        seen = estimated_velocity(self.plant.env, self.state, self.heave, self.tilt, current)[0]
+        self.navigation.advance(self.t, self.state[:3], seen)
         self.state, self.heave, self.tilt = step(
             self.plant, self.state, self.heave, command, PHYSICS_STEP_S, current, self.tilt
         )

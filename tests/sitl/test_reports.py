@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
-from auv_npc.protocol.messages import Attitude
+import math
+
+import pytest
+
+from auv_npc.protocol.messages import Attitude, LocalPositionNed
 from auv_npc.sitl.ardusub import SubState
 from auv_npc.sitl.dynamics import Environment, initial_state
 from auv_npc.sitl.reports import stream_message
+from auv_npc.sitl.rigid_body import quaternion
 from auv_npc.sitl.settings import SitlConfig
-from auv_npc.sitl.streams import ATTITUDE
+from auv_npc.sitl.streams import ATTITUDE, LOCAL_POSITION_NED
 
 
 def _attitude(**kw: object) -> Attitude:
@@ -31,3 +36,33 @@ def test_a_level_hull_reports_no_roll_or_pitch_and_a_tilted_one_its_own() -> Non
     tilted = _attitude(tilt=(0.05, -0.1, 0.2, -0.3))
     assert (tilted.roll, tilted.pitch, tilted.rollspeed, tilted.pitchspeed) == (0.05, -0.1, 0.2, -0.3)
     assert (tilted.yaw, tilted.yawspeed) == (level.yaw, level.yawspeed)
+
+
+def test_a_pitched_hull_reports_its_velocity_turned_by_the_whole_attitude() -> None:
+    state = initial_state(1.0, 2.0, 0.5, 0.3, 0.0, 0.0)  # heading 0.5 rad, 0.3 m/s ahead in the body
+    theta = math.radians(10.0)  # nose up
+    tilt = (0.0, theta, 0.0, 0.0, *quaternion(0.0, theta, 0.5))
+    env, config, sub = Environment(), SitlConfig(), SubState()
+    (level,) = stream_message(LOCAL_POSITION_NED, 3.0, state, (2.0, 0.0, 0.0), env, config, sub)
+    (pitched,) = stream_message(LOCAL_POSITION_NED, 3.0, state, (2.0, 0.0, 0.0), env, config, sub, tilt=tilt)
+    assert isinstance(level, LocalPositionNed) and isinstance(pitched, LocalPositionNed)
+    assert (level.vx, level.vy, level.vz) == (0.3 * math.cos(0.5), 0.3 * math.sin(0.5), 0.0)
+    horizontal = 0.3 * math.cos(theta)  # the rest of the surge climbs
+    assert (pitched.vx, pitched.vy) == (
+        pytest.approx(horizontal * math.cos(0.5), abs=1e-12),
+        pytest.approx(horizontal * math.sin(0.5), abs=1e-12),
+    )
+    assert pitched.vz == pytest.approx(-0.3 * math.sin(theta), abs=1e-12)
+
+
+def test_rolled_in_a_current_the_sway_is_turned_and_the_water_added() -> None:
+    state = initial_state(0.0, 0.0, 0.0, 0.0, 0.2, 0.0)  # heading north, 0.2 m/s to starboard in the body
+    phi = math.radians(20.0)  # starboard down: part of the sway goes down
+    tilt = (phi, 0.0, 0.0, 0.0, *quaternion(phi, 0.0, 0.0))
+    env, config, sub = Environment(), SitlConfig(), SubState()
+    (msg,) = stream_message(
+        LOCAL_POSITION_NED, 1.0, state, (2.0, 0.0, 0.0), env, config, sub, current=(0.1, 0.0), tilt=tilt
+    )
+    assert isinstance(msg, LocalPositionNed)
+    turned = (0.1, 0.2 * math.cos(phi), 0.2 * math.sin(phi))
+    assert (msg.vx, msg.vy, msg.vz) == pytest.approx(turned, abs=1e-12)
