@@ -8,6 +8,7 @@ garbled or forged text must not scale the sticks. After a restart ArduSub runs t
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
@@ -74,4 +75,5 @@ def after_reboot(
 
 
 def _known(joystick: Mapping[str, float]) -> bool:
-    return all(name in joystick for name in JOYSTICK_DEFAULTS)
+    """Every joystick parameter came, as a number (a NaN is the preflight's failure, not a gain)."""
+    return all(math.isfinite(joystick.get(name, math.nan)) for name in JOYSTICK_DEFAULTS)

@@ -38,8 +38,10 @@ def test_a_gain_the_buttons_cannot_give_or_any_before_the_parameters_came_is_ref
     for said in (0.1, 0.6):  # below JS_GAIN_MIN; between two steps
         refused = follow(channel, HEAVY, said, JOYSTICK)
         assert refused is not None and "ignored" in refused.message and channel.chain.pilot_gain == 1.0
-    unknown = follow(channel, HEAVY, 0.5, {})
-    assert unknown is not None and "not known" in unknown.message and channel.chain.pilot_gain == 1.0
+    for joystick in ({}, {**JOYSTICK, "JS_GAIN_STEPS": float("nan")}):
+        unknown = follow(channel, HEAVY, 0.5, joystick)
+        assert unknown is not None and "not known" in unknown.message and channel.chain.pilot_gain == 1.0
+    assert after_reboot(channel, HEAVY, {**JOYSTICK, "JS_GAIN_MIN": float("nan")}) is None  # the profile's
 
 
 def test_the_gain_followed_is_the_step_the_rounded_text_names() -> None:
