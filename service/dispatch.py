@@ -115,7 +115,8 @@ class Dispatch:
             said = gain_from_text(msg.text)
             if said is not None:
                 followed = pilot_gain.follow(self.pilot.channel, self.pilot.profile, said, self._joystick())
-                self.execute([followed] if followed is not None else [], now)
+                if followed is not None:
+                    self.execute([followed], now)
         elif isinstance(msg, EkfStatusReport):
             self.sup.preflight.ekf(msg.flags)
         elif isinstance(msg, GpsGlobalOrigin):

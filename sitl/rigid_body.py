@@ -182,12 +182,13 @@ def estimated_velocity(
     hull), that is the body's (u, v) plus the water's, and the heave model's rate; tilted, the body's
     (u, v, w) turned by the whole attitude first. The water: `current` (north, east), else the
     environment's."""
-    if not carries_attitude(tilt):
+    if not carries_attitude(tilt) and tilt[:2] == LEVEL[:2]:
         return ground_velocity(env, planar, current), heave[1]
     current = (env.current_north, env.current_east) if current is None else current
     psi, u, v, r = planar[2], planar[3], planar[4], planar[5]
     c, sn = math.cos(psi), math.sin(psi)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(*tilt[4:8])
+    attitude = tilt[4:8] if carries_attitude(tilt) else quaternion(tilt[0], tilt[1], psi)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(*attitude)
     w = heave[1]
     north = r00 * u + r01 * v + r02 * w + current[0]
     east = r10 * u + r11 * v + r12 * w + current[1]

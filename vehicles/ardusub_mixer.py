@@ -93,17 +93,29 @@ def stepped_gain(gain: float, step: int, params: Mapping[str, float]) -> float:
 
 
 def button_gains(params: Mapping[str, float]) -> tuple[float, ...]:
-    """Every gain the joystick's buttons can leave: the steps from JS_GAIN_MIN to JS_GAIN_MAX, the one-step
-    gain, and gain_toggle's 0.5 and 1."""
+    """Every gain the joystick's buttons can leave, sorted: gain_inc and gain_dec step from the gain in use
+    (the boot gain, or gain_toggle's 0.5 or 1), held within the bounds, so each of those and its steps
+    either way up to the bounds; with one step, JS_GAIN_DEFAULT within them."""
     low, high, steps = gain_bounds(params)
-    grid = [low + k * (high - low) / (steps - 1) for k in range(steps)] if steps > 1 else []
-    return (*grid, stepped_gain(low, 1, params), 0.5, 1.0)
+    starts = {boot_gain(params), 0.5, 1.0, low, high}
+    if steps == 1:
+        return tuple(sorted(starts | {stepped_gain(low, 1, params)}))
+    step, reached = (high - low) / (steps - 1), set(starts)
+    for start in starts:
+        for sign in (1, -1):
+            for k in range(1, steps):
+                gain = start + sign * k * step
+                if not low <= gain <= high:
+                    break
+                reached.add(gain)
+    return tuple(sorted(reached))
 
 
 def button_gain(said: float, params: Mapping[str, float]) -> float | None:
-    """The gain the buttons can have left that a whole-percent report of `said` names, None if none."""
+    """The gain the buttons can have left that a whole-percent report of `said` names, None if none (the
+    vehicle's float32 arithmetic may round a half percent either way: hence the 1e-6)."""
     nearest = min(button_gains(params), key=lambda g: abs(g - said))
-    return nearest if abs(nearest - said) <= 0.005 + 1e-9 else None
+    return nearest if abs(nearest - said) <= 0.005 + 1e-6 else None
 
 
 def _constrain(value: float, low: float, high: float) -> float:

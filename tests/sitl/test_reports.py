@@ -53,6 +53,10 @@ def test_a_pitched_hull_reports_its_velocity_turned_by_the_whole_attitude() -> N
         pytest.approx(horizontal * math.sin(0.5), abs=1e-12),
     )
     assert pitched.vz == pytest.approx(-0.3 * math.sin(theta), abs=1e-12)
+    # a tilt given before the first 6-DOF step (no quaternion yet) is the same attitude
+    heave = (2.0, 0.0, 0.0)
+    (given,) = stream_message(LOCAL_POSITION_NED, 3.0, state, heave, env, config, sub, tilt=tilt[:4])
+    assert isinstance(given, LocalPositionNed) and given.vz == pytest.approx(pitched.vz, abs=1e-15)
 
 
 def test_rolled_in_a_current_the_sway_is_turned_and_the_water_added() -> None:

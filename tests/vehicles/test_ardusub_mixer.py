@@ -66,4 +66,7 @@ def test_the_gains_the_buttons_can_leave_and_the_one_a_rounded_report_names() ->
     assert stepped_gain(1.0, 1, params) == 1.0 and stepped_gain(0.25, -1, params) == 0.25  # held in bounds
     assert button_gain(0.75, params) == 0.75 and button_gain(0.6, params) is None
     odd = {**params, "JS_GAIN_MIN": 0.05, "JS_GAIN_MAX": 2.0}  # held to [0.1, 1] as ArduSub holds them
-    assert button_gains(odd)[0] == 0.1 and button_gains(odd)[3] == 1.0
+    assert button_gains(odd)[0] == 0.1 and button_gains(odd)[-1] == 1.0
+    assert button_gains({**params, "JS_GAIN_DEFAULT": 0.6}) == (0.25, 0.35, 0.5, 0.6, 0.75, 0.85, 1.0)
+    sevenths = {**params, "JS_GAIN_MIN": 0.1, "JS_GAIN_MAX": 0.85, "JS_GAIN_STEPS": 7.0}
+    assert button_gain(0.22, sevenths) == pytest.approx(0.225)  # its float32 0.2249999 prints "22%"

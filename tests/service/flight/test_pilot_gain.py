@@ -49,8 +49,23 @@ def test_the_gain_followed_is_the_step_the_rounded_text_names() -> None:
     seven = {**JOYSTICK, "JS_GAIN_STEPS": 7.0}  # steps of 0.125: "#Gain is 88%" is 0.875
     follow(channel, HEAVY, 0.88, seven)
     assert channel.chain.pilot_gain == 0.875
-    follow(channel, HEAVY, 0.5, seven)  # gain_toggle's 0.5 is off this grid, and still a gain it gives
+    follow(channel, HEAVY, 0.5, seven)
     assert channel.chain.pilot_gain == 0.5
+
+
+@pytest.mark.parametrize(
+    ("joystick", "said", "gain"),
+    [
+        ({**JOYSTICK, "JS_GAIN_DEFAULT": 0.6}, 0.85, 0.85),  # a step up from a boot gain off the grid
+        ({**JOYSTICK, "JS_GAIN_STEPS": 3.0}, 0.88, 0.875),  # gain_toggle's 0.5, then a step of 0.375
+    ],
+)
+def test_a_gain_stepped_from_the_boot_gain_or_the_toggles_is_one_the_buttons_give(
+    joystick: dict[str, float], said: float, gain: float
+) -> None:
+    channel = _chain()
+    follow(channel, HEAVY, said, joystick)
+    assert channel.chain.pilot_gain == pytest.approx(gain, abs=1e-12)
 
 
 def test_on_a_linear_channel_the_gain_is_said_not_followed() -> None:
