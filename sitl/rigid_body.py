@@ -148,7 +148,7 @@ class RigidBody:
         current = self._c if current is None else current
         command = _clip(command, self._env.saturation, self._heave.z_limit)
         x, y, psi, u, v, r, xa, ya, na = planar
-        attitude = tilt[4:8] if carries_attitude(tilt) else quaternion(tilt[0], tilt[1], psi)
+        attitude = _attitude(tilt, psi)
         s = [x, y, *attitude, u, v, r, xa, ya, na, *heave, tilt[2], tilt[3]]
         k1 = self.rate(s, command, current, external)
         k2 = self.rate([a + 0.5 * h * b for a, b in zip(s, k1, strict=True)], command, current, external)
@@ -187,8 +187,7 @@ def estimated_velocity(
     current = (env.current_north, env.current_east) if current is None else current
     psi, u, v, r = planar[2], planar[3], planar[4], planar[5]
     c, sn = math.cos(psi), math.sin(psi)
-    attitude = tilt[4:8] if carries_attitude(tilt) else quaternion(tilt[0], tilt[1], psi)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(*attitude)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _body_to_ned(*_attitude(tilt, psi))
     w = heave[1]
     north = r00 * u + r01 * v + r02 * w + current[0]
     east = r10 * u + r11 * v + r12 * w + current[1]
@@ -202,6 +201,11 @@ def _body_to_ned(e0: float, e1: float, e2: float, e3: float) -> tuple[float, ...
         2.0 * (e1 * e2 + e0 * e3), 1.0 - 2.0 * (e1 * e1 + e3 * e3), 2.0 * (e2 * e3 - e0 * e1),
         2.0 * (e1 * e3 - e0 * e2), 2.0 * (e2 * e3 + e0 * e1), 1.0 - 2.0 * (e1 * e1 + e2 * e2),
     )  # fmt: skip
+
+
+def _attitude(tilt: TiltState, psi: float) -> tuple[float, ...]:
+    """The attitude's quaternion: the one a 6-DOF step carried, else that of the tilt's angles at `psi`."""
+    return tilt[4:8] if carries_attitude(tilt) else quaternion(tilt[0], tilt[1], psi)
 
 
 def carries_attitude(tilt: TiltState) -> bool:
