@@ -164,6 +164,16 @@ class Statustext(Message):
     text: str
 
 
+@dataclass(frozen=True, slots=True)
+class NamedValueFloat(Message):
+    """A named number; ArduSub streams its pilot gain, lights and camera this way (protocol/pilot_gain.py)."""
+
+    NAME: ClassVar[str] = "NAMED_VALUE_FLOAT"
+    time_boot_ms: int
+    name: str
+    value: float
+
+
 # ---- commands -----------------------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class ManualControl(Message):

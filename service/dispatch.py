@@ -23,12 +23,13 @@ from auv_npc.protocol.messages import (
     LocalPositionNed,
     ManualControl,
     Message,
+    NamedValueFloat,
     Odometry,
     ParamValue,
     Statustext,
     Timesync,
 )
-from auv_npc.protocol.pilot_gain import gain_from_text
+from auv_npc.protocol.pilot_gain import gain_from_named_value, gain_from_text
 from auv_npc.protocol.vehicle_commands import arm, companion_heartbeat, param_request, result_name
 from auv_npc.service.actions import (
     Action,
@@ -112,11 +113,9 @@ class Dispatch:
             self.timesync.answer(msg, time.monotonic_ns())
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
-            said = gain_from_text(msg.text)
-            if said is not None:
-                followed = pilot_gain.follow(self.pilot.channel, self.pilot.profile, said, self._joystick())
-                if followed is not None:
-                    self.execute([followed], now)
+            self._gain_said(gain_from_text(msg.text), now, streamed=False)
+        elif isinstance(msg, NamedValueFloat):
+            self._gain_said(gain_from_named_value(msg.name, msg.value), now, streamed=True)
         elif isinstance(msg, EkfStatusReport):
             self.sup.preflight.ekf(msg.flags)
         elif isinstance(msg, GpsGlobalOrigin):
@@ -132,7 +131,17 @@ class Dispatch:
         """The joystick parameters the preflight read from the vehicle (empty until they come)."""
         return dict(self.sup.preflight.obs.joystick)
 
+    def _gain_said(self, said: float | None, now: float, *, streamed: bool) -> None:
+        """The pilot gain the vehicle said: a text after a button press, or its stream's repeated report."""
+        if said is None:
+            return
+        args = (self.pilot.channel, self.pilot.profile, said, self._joystick())
+        followed = self.gain_reports.heard(*args) if streamed else pilot_gain.follow(*args)
+        if followed is not None:
+            self.execute([followed], now)
+
     def _after_reboot(self) -> Emit | None:
+        self.gain_reports.forget()  # the next streamed gain is decided afresh: the boot gain, or a new press
         return pilot_gain.after_reboot(self.pilot.channel, self.pilot.profile, self._joystick())
 
     def _usbl_fix(self, msg: GpsRawInt) -> None:

@@ -13,21 +13,16 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from auv_npc.protocol.command_sender import CommandSender
-from auv_npc.protocol.messages import (
-    Message,
-)
+from auv_npc.protocol.messages import Message
 from auv_npc.protocol.state import StateAssembler, VehicleState
 from auv_npc.protocol.telemetry import PathRecord, StatusRecord
 from auv_npc.protocol.transport import RECEIVE_BATCH
-from auv_npc.service.actions import (
-    Answer,
-    Engage,
-    RestartController,
-)
+from auv_npc.service.actions import Answer, Engage, RestartController
 from auv_npc.service.dispatch import Dispatch
 from auv_npc.service.events import EventLog
 from auv_npc.service.flight.intake import StateIntake, Verdict
 from auv_npc.service.flight.pilot import DIVERGED, Flight, Pilot
+from auv_npc.service.flight.pilot_gain import GainReports
 from auv_npc.service.link.batch import newest_state_only, pause_notice
 from auv_npc.service.link.mission_traffic import MissionTraffic
 from auv_npc.service.link.timesync import TimesyncEstimator
@@ -93,6 +88,7 @@ class ServiceLoop(Dispatch):
         self.stats = LoopStats()
         self.mission = MissionTraffic(pilot, link)
         self.rehearsal = Rehearsal(pilot) if warm_up else None
+        self.gain_reports = GainReports()  # the gain the vehicle streams, decided once a value
         self._stop_reason: str | None = None
         self._waited = False  # this batch was found waiting after a rehearsal
         self._wake_by = 0.0  # the latest the loop asked to wake: later than that, it was held up

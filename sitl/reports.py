@@ -36,9 +36,11 @@ from auv_npc.protocol.messages import (
     GpsRawInt,
     Heartbeat,
     Message,
+    NamedValueFloat,
     SysStatus,
     VfrHud,
 )
+from auv_npc.protocol.pilot_gain import PILOT_GAIN_NAME
 from auv_npc.protocol.state import state_messages
 from auv_npc.sitl.ardusub import SubState
 from auv_npc.sitl.dynamics import Environment, PlantState
@@ -51,6 +53,7 @@ from auv_npc.sitl.streams import (
     GLOBAL_POSITION_INT,
     GPS_RAW_INT,
     LOCAL_POSITION_NED,
+    NAMED_VALUE_FLOAT,
     SYS_STATUS,
     VFR_HUD,
 )
@@ -174,4 +177,7 @@ def stream_message(
         return [vfr_hud(pose, depth, vn, ve)]
     if msg_id == SYS_STATUS:
         return [sys_status()]
+    if msg_id == NAMED_VALUE_FLOAT:
+        # of ArduSub's send_info only the pilot gain: the others are lights, camera and tether the SITL lacks
+        return [NamedValueFloat(round(t * 1000.0), PILOT_GAIN_NAME, sub.gain)]
     return [heartbeat(sub)]

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 HEARTBEAT, SYS_STATUS, ATTITUDE, LOCAL_POSITION_NED, GLOBAL_POSITION_INT, VFR_HUD = 0, 1, 30, 32, 33, 74
-MISSION_CURRENT, EKF_STATUS_REPORT, GPS_RAW_INT = 42, 193, 24
+MISSION_CURRENT, EKF_STATUS_REPORT, GPS_RAW_INT, NAMED_VALUE_FLOAT = 42, 193, 24, 251
 STREAMABLE = frozenset(
     {
         HEARTBEAT,
@@ -20,12 +20,14 @@ STREAMABLE = frozenset(
         GPS_RAW_INT,
     }
 )
+# ArduSub sends NAMED_VALUE_FLOAT only in its group: SET_MESSAGE_INTERVAL cannot stream it
+# (GCS_Common.cpp, mavlink_id_to_ap_message_id: "MSG_NAMED_FLOAT messages can't really be streamed")
 STATE_BUNDLE = frozenset({ATTITUDE, LOCAL_POSITION_NED})  # a state the peer answers
 # REQUEST_DATA_STREAM groups (MAVProxy and older ground stations) -> the messages they carry
 ALL_STREAMS = 0
 DATA_STREAM_GROUPS = {
-    # EXTENDED_STATUS (ArduPilot's MSG_CURRENT_WAYPOINT and MSG_GPS_RAW are in it)
-    2: (SYS_STATUS, MISSION_CURRENT, GPS_RAW_INT),
+    # EXTENDED_STATUS (ArduPilot's MSG_CURRENT_WAYPOINT and MSG_GPS_RAW are in it; ArduSub's MSG_NAMED_FLOAT)
+    2: (SYS_STATUS, MISSION_CURRENT, GPS_RAW_INT, NAMED_VALUE_FLOAT),
     6: (LOCAL_POSITION_NED, GLOBAL_POSITION_INT),  # POSITION
     10: (ATTITUDE,),  # EXTRA1
     11: (VFR_HUD,),  # EXTRA2
@@ -48,18 +50,21 @@ class Streams:
         """interval in s; < 0 turns a stream off, 0 asks for the default (1 Hz here)."""
         if msg_id not in STREAMABLE:
             return False
+        self._set(msg_id, interval, now)
+        return True
+
+    def _set(self, msg_id: int, interval: float, now: float) -> None:
         if interval < 0:
             self.by_id.pop(msg_id, None)
-            return True
+            return
         interval = max(self.step, round((interval or 1.0) / self.step) * self.step)
         self.by_id[msg_id] = Stream(interval, now)
-        return True
 
     def request_group(self, group: int, rate_hz: int, start: bool, now: float) -> None:
         groups = DATA_STREAM_GROUPS.values() if group == ALL_STREAMS else [DATA_STREAM_GROUPS.get(group, ())]
         for ids in groups:
             for msg_id in ids:
-                self.set_interval(msg_id, 1.0 / rate_hz if start and rate_hz > 0 else -1.0, now)
+                self._set(msg_id, 1.0 / rate_hz if start and rate_hz > 0 else -1.0, now)
 
     def due(self, now: float) -> list[int]:
         """The stream messages due now (HEARTBEAT apart: it runs on wall time), in id order."""

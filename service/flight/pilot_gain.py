@@ -1,6 +1,8 @@
 """The pilot gain ArduSub runs, followed from what the vehicle says of it (protocol/pilot_gain.py). Pure.
 
-A "#Gain is N%" is believed only as a gain this vehicle's joystick parameters let its buttons leave (the
+The vehicle says it twice: a "#Gain is N%" text when its buttons change it, and the gain it streams (its
+PilotGain, ~2 Hz), which is heard by a service that lost the text or started after the press. A report is
+believed only as a gain this vehicle's joystick parameters let its buttons leave (the
 preflight read them): the nearest such gain within the text's whole percent, which is then used, not the
 text's rounding. A text that names none is refused, and so is any while the parameters are unknown: a
 garbled or forged text must not scale the sticks. After a restart ArduSub runs the gain it boots with.
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
 from auv_npc.service.actions import Emit
@@ -72,6 +75,30 @@ def after_reboot(
     channel.follow_gain(gain)
     text = f"the vehicle restarted: ArduSub's pilot gain is the one it boots with, {gain * 100:.0f} %"
     return Emit("info", EVENT, text, fields={"gain": gain})
+
+
+@dataclass
+class GainReports:
+    """The streamed gain, decided once per value as a text is: again only when the joystick's parameters
+    come (until then it waits for them, quietly) or after the vehicle restarts (`forget`)."""
+
+    last: tuple[float, bool] | None = None  # the value last decided, and whether the parameters were known
+
+    def heard(
+        self, channel: CommandChannel, profile: VehicleProfile, said: float, joystick: Mapping[str, float]
+    ) -> Emit | None:
+        known = _known(joystick)
+        previous, self.last = self.last, (said, known)
+        if not isinstance(channel, ChainChannel):
+            # linear commands follow no gain: a change is said, the first report is not one
+            changed = previous is not None and previous[0] != said
+            return follow(channel, profile, said, joystick) if changed else None
+        if self.last == previous or not known:
+            return None
+        return follow(channel, profile, said, joystick)
+
+    def forget(self) -> None:
+        self.last = None
 
 
 def _known(joystick: Mapping[str, float]) -> bool:

@@ -19,6 +19,7 @@ import pytest
 from pymavlink import mavutil
 
 from auv_npc.harness.launch import CLI, Proc, free_udp_port, start
+from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON
 
 pytestmark = pytest.mark.integration
 HOME = (56.1509, 10.2252)
@@ -85,6 +86,14 @@ class GroundStation(threading.Thread):
             )  # fmt: skip
         raise AssertionError("the upload was not acknowledged")
 
+    def press_gain_dec(self, times: int) -> None:
+        """The pilot's joystick through QGC: gain_dec (button 12) pressed and released, sticks at rest."""
+        assert self.vehicle is not None
+        for _ in range(times):
+            for buttons in (1 << GAIN_DEC_BUTTON, 0):
+                self.mav.mav.manual_control_send(self.vehicle, 0, 0, 500, 0, buttons)
+                time.sleep(0.1)
+
     def run(self) -> None:
         assert self.vehicle is not None
         next_beat = 0.0
@@ -120,7 +129,9 @@ class GroundStation(threading.Thread):
         self.mav.close()
 
 
-def _fly(tmp_path: Path, serve_args: list[str], items: list | None) -> tuple[GroundStation, Proc]:
+def _fly(
+    tmp_path: Path, serve_args: list[str], items: list | None, gain_presses: int = 0
+) -> tuple[GroundStation, Proc]:
     vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
     routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
     router = subprocess.Popen([*CLI, "router", *routes])
@@ -132,6 +143,7 @@ def _fly(tmp_path: Path, serve_args: list[str], items: list | None) -> tuple[Gro
         qgc.find_vehicle()
         if items is not None:
             qgc.upload(items)
+        qgc.press_gain_dec(gain_presses)  # before the service starts: it never hears the texts
         qgc.start()
         serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--arm", "--engage", "on-arm"]
         argv = [*serve, "--no-telemetry", *ROV, *serve_args, "--out", str(tmp_path)]
@@ -148,8 +160,13 @@ def _fly(tmp_path: Path, serve_args: list[str], items: list | None) -> tuple[Gro
     return qgc, service
 
 
-def test_qgc_follows_the_vehicle_missions_flown_item_and_shows_the_services_messages(tmp_path: Path) -> None:
-    qgc, service = _fly(tmp_path, ["--mission", "vehicle"], SQUARE)
+def test_qgc_follows_the_flown_item_shows_the_services_messages_and_the_gain_its_pilot_set_is_flown(
+    tmp_path: Path,
+) -> None:
+    qgc, service = _fly(tmp_path, ["--mission", "vehicle"], SQUARE, gain_presses=2)
+    assert (1, "#Gain is 50%") in qgc.seen.texts  # the pilot's presses, before the service started
+    followed = [ln for ln in service.text().splitlines() if " pilot_gain: " in ln]
+    assert len(followed) == 1 and "now 50 %" in followed[0], followed  # from the gain ArduSub streams
     texts = qgc.texts()
     assert qgc.seen.current[-3:] == [2, 3, 4], qgc.seen.current  # each waypoint in turn, as it is flown
     legs = [t for t in texts if t.startswith("auv-npc: leg")]

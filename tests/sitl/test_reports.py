@@ -6,13 +6,13 @@ import math
 
 import pytest
 
-from auv_npc.protocol.messages import Attitude, LocalPositionNed
+from auv_npc.protocol.messages import Attitude, LocalPositionNed, NamedValueFloat
 from auv_npc.sitl.ardusub import SubState
 from auv_npc.sitl.dynamics import Environment, initial_state
 from auv_npc.sitl.reports import stream_message
 from auv_npc.sitl.rigid_body import quaternion
 from auv_npc.sitl.settings import SitlConfig
-from auv_npc.sitl.streams import ATTITUDE, LOCAL_POSITION_NED
+from auv_npc.sitl.streams import ATTITUDE, LOCAL_POSITION_NED, NAMED_VALUE_FLOAT
 
 
 def _attitude(**kw: object) -> Attitude:
@@ -70,3 +70,17 @@ def test_rolled_in_a_current_the_sway_is_turned_and_the_water_added() -> None:
     assert isinstance(msg, LocalPositionNed)
     turned = (0.1, 0.2 * math.cos(phi), 0.2 * math.sin(phi))
     assert (msg.vx, msg.vy, msg.vz) == pytest.approx(turned, abs=1e-12)
+
+
+def test_the_pilot_gain_is_reported_as_arduSub_streams_it_the_one_its_buttons_set() -> None:
+    sub, state = SubState(), initial_state(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    report = (NAMED_VALUE_FLOAT, 2.5, state, (2.0, 0.0, 0.0), Environment(), SitlConfig(), sub)
+    (boot,) = stream_message(*report)
+    assert isinstance(boot, NamedValueFloat) and (boot.name, boot.value, boot.time_boot_ms) == (
+        "PilotGain",
+        sub.gain,
+        2500,
+    )
+    sub.step_gain(-1)
+    (lower,) = stream_message(*report)
+    assert isinstance(lower, NamedValueFloat) and lower.value == sub.gain < boot.value

@@ -4,7 +4,7 @@ import pytest
 
 from auv_npc.service.control.config import preset
 from auv_npc.service.flight.command_channel import ChainChannel, command_channel
-from auv_npc.service.flight.pilot_gain import after_reboot, follow
+from auv_npc.service.flight.pilot_gain import GainReports, after_reboot, follow
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS
 from auv_npc.vehicles.profile import load_profile
 
@@ -83,3 +83,26 @@ def test_after_a_vehicle_restart_the_sticks_are_for_the_gain_it_boots_with() -> 
     follow(channel, HEAVY, 0.5, JOYSTICK)
     after_reboot(channel, HEAVY, {**JOYSTICK, "JS_GAIN_DEFAULT": 0.75})
     assert channel.chain.pilot_gain == pytest.approx(0.75)  # its parameters' boot gain
+
+
+def test_the_streamed_gain_is_followed_once_a_value_and_waits_quietly_for_the_parameters() -> None:
+    channel, reports = _chain(), GainReports()
+    assert reports.heard(channel, HEAVY, 0.5, {}) is None and channel.chain.pilot_gain == 1.0  # not yet
+    said = reports.heard(channel, HEAVY, 0.5, JOYSTICK)  # the parameters came: a press before the start
+    assert said is not None and "now 50 %" in said.message and channel.chain.pilot_gain == 0.5
+    assert reports.heard(channel, HEAVY, 0.5, JOYSTICK) is None  # the stream's next report
+    refused = reports.heard(channel, HEAVY, 0.6, JOYSTICK)  # not a gain the buttons give
+    assert refused is not None and "ignored" in refused.message
+    assert reports.heard(channel, HEAVY, 0.6, JOYSTICK) is None and channel.chain.pilot_gain == 0.5  # once
+    after_reboot(channel, HEAVY, JOYSTICK)
+    reports.forget()
+    assert channel.chain.pilot_gain == 1.0
+    assert reports.heard(channel, HEAVY, 0.5, JOYSTICK) is not None and channel.chain.pilot_gain == 0.5
+
+
+def test_on_a_linear_channel_the_streamed_gain_is_said_only_when_it_changes() -> None:
+    channel, reports = command_channel(preset("default-current"), HEAVY, 1, (50.0, 50.0, 10.0)), GainReports()
+    assert reports.heard(channel, HEAVY, 1.0, JOYSTICK) is None  # the first report is not a change
+    assert reports.heard(channel, HEAVY, 1.0, JOYSTICK) is None
+    changed = reports.heard(channel, HEAVY, 0.75, JOYSTICK)
+    assert changed is not None and "do not follow it" in changed.message
