@@ -136,7 +136,9 @@ class Dispatch:
         if said is None:
             return
         args = (self.pilot.channel, self.pilot.profile, said, self._joystick())
-        followed = self.gain_reports.heard(*args) if streamed else pilot_gain.follow(*args)
+        if streamed:
+            self.sup.preflight.running_gain(said)
+        followed = self.gain_reports.heard(*args) if streamed else self.gain_reports.told(*args)
         if followed is not None:
             self.execute([followed], now)
 

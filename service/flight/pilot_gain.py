@@ -1,4 +1,5 @@
-"""The pilot gain ArduSub runs, followed from what the vehicle says of it (protocol/pilot_gain.py). Pure.
+"""The pilot gain ArduSub runs, followed from what the vehicle says of it (protocol/pilot_gain.py). Pure:
+no I/O and no clock (`GainReports` keeps what was said, to say it once).
 
 The vehicle says it twice: a "#Gain is N%" text when its buttons change it, and the gain it streams (its
 PilotGain, ~2 Hz), which is heard by a service that lost the text or started after the press. A report is
@@ -79,26 +80,48 @@ def after_reboot(
 
 @dataclass
 class GainReports:
-    """The streamed gain, decided once per value as a text is: again only when the joystick's parameters
-    come (until then it waits for them, quietly) or after the vehicle restarts (`forget`)."""
+    """What the vehicle says of its gain, a text or its stream, kept to say each thing once.
 
-    last: tuple[float, bool] | None = None  # the value last decided, and whether the parameters were known
+    Every streamed report is followed: nothing happens when the sticks are for that gain already, and a
+    text the stream contradicts (a press whose text came late, or was lost, or was forged) is undone by the
+    stream's next report. A refusal is said once for its value and parameters, so parameters that come or
+    change are a new decision. Before the joystick's parameters come, the stream waits for them, quietly."""
+
+    said: float | None = None  # the gain last reported, by text or stream
+    refused: tuple[float, tuple[tuple[str, float], ...]] | None = None  # the last refusal's value, parameters
+
+    def told(
+        self, channel: CommandChannel, profile: VehicleProfile, said: float, joystick: Mapping[str, float]
+    ) -> Emit | None:
+        """A "#Gain" text: followed at once; the stream's report of the same gain is then no news."""
+        self.said = said
+        return follow(channel, profile, said, joystick)
 
     def heard(
         self, channel: CommandChannel, profile: VehicleProfile, said: float, joystick: Mapping[str, float]
     ) -> Emit | None:
-        known = _known(joystick)
-        previous, self.last = self.last, (said, known)
+        """The gain the vehicle streams (~2 Hz)."""
+        previous, self.said = self.said, said
         if not isinstance(channel, ChainChannel):
             # linear commands follow no gain: a change is said, the first report is not one
-            changed = previous is not None and previous[0] != said
+            changed = previous is not None and abs(previous - said) > GAIN_TOLERANCE
             return follow(channel, profile, said, joystick) if changed else None
-        if self.last == previous or not known:
+        if not _known(joystick):
             return None
-        return follow(channel, profile, said, joystick)
+        before = channel.chain.pilot_gain
+        decided = follow(channel, profile, said, joystick)
+        if decided is None or channel.chain.pilot_gain != before:
+            self.refused = None
+            return decided
+        key = (said, tuple(sorted(joystick.items())))
+        if key == self.refused:
+            return None
+        self.refused = key
+        return decided
 
     def forget(self) -> None:
-        self.last = None
+        """The vehicle restarted: its first report is not a change."""
+        self.said = self.refused = None
 
 
 def _known(joystick: Mapping[str, float]) -> bool:

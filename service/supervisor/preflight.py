@@ -59,6 +59,11 @@ class Preflight:
         if self.obs.vehicle_type != vehicle_type or not self.obs.frames_arrived:
             self._set(vehicle_type=vehicle_type, frames_arrived=True)
 
+    def running_gain(self, gain: float) -> None:
+        """The pilot gain the vehicle streams (its PilotGain): the one its joystick runs now."""
+        if gain != self.obs.running_gain:
+            self._set(running_gain=gain)
+
     def param(self, name: str, value: float) -> None:
         if name == FRAME_PARAM:
             self._set(frame=value)

@@ -18,7 +18,7 @@ from auv_npc.protocol.ids import (
     MAV_TYPE_SUBMARINE,
 )
 from auv_npc.protocol.pilot_gain import GAIN_TOLERANCE
-from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain
+from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, button_gain
 from auv_npc.vehicles.profile_file import FRAME_CONFIGS
 
 FRAME_PARAM = "FRAME_CONFIG"
@@ -68,6 +68,7 @@ class Observations:
     mission_extent_m: float | None = None  # farthest point of the mission from the origin
     frames_arrived: bool = False  # an autopilot frame got through the codec (with a key: signed by it)
     joystick: tuple[tuple[str, float], ...] = ()  # the GAIN_PARAMS the vehicle reported, (name, value)
+    running_gain: float | None = None  # the pilot gain the vehicle streams (None: not heard)
 
 
 def evaluate(exp: Expectations, obs: Observations, now: float) -> tuple[Check, ...]:
@@ -145,12 +146,24 @@ def _pilot_gain(exp: Expectations, obs: Observations) -> Check:
         problems.append(
             f"JS_THR_GAIN = {throttle:g} scales the throttle the service computes for 1: set JS_THR_GAIN = 1"
         )
+    running, now = obs.running_gain, ""
+    if running is not None and button_gain(running, seen) is None:
+        # the gain in use is not one these parameters give: they changed since the boot, and the sticks
+        # could be computed for neither
+        problems.append(
+            f"ArduSub runs a pilot gain of {running:.3g} (its PilotGain), which its joystick parameters "
+            f"({given}, JS_GAIN_STEPS = {seen['JS_GAIN_STEPS']:g}) cannot give: reboot the vehicle"
+        )
+    elif running is not None and abs(running - gain) > GAIN_TOLERANCE:
+        now = f"; {running:.3g} now, pressed since: the sticks follow it"
+    elif running is None:
+        now = "; no PilotGain streamed yet (SRn_EXT_STAT): a press is known by its text alone"
     if problems:
         return Check("pilot_gain", CheckStatus.FAIL, "; ".join(problems))
     return Check(
         "pilot_gain",
         CheckStatus.OK,
-        f"pilot gain {gain:g} ({given}), JS_THR_GAIN 1, as profile {exp.profile} says",
+        f"pilot gain {gain:g} ({given}), JS_THR_GAIN 1, as profile {exp.profile} says{now}",
     )
 
 

@@ -167,6 +167,7 @@ def test_qgc_follows_the_flown_item_shows_the_services_messages_and_the_gain_its
     assert (1, "#Gain is 50%") in qgc.seen.texts  # the pilot's presses, before the service started
     followed = [ln for ln in service.text().splitlines() if " pilot_gain: " in ln]
     assert len(followed) == 1 and "now 50 %" in followed[0], followed  # from the gain ArduSub streams
+    assert '"gain": 0.5' in followed[0] and '"most_surge_n": 37.' in followed[0]  # the chain at 50 %
     texts = qgc.texts()
     assert qgc.seen.current[-3:] == [2, 3, 4], qgc.seen.current  # each waypoint in turn, as it is flown
     legs = [t for t in texts if t.startswith("auv-npc: leg")]

@@ -100,9 +100,30 @@ def test_the_streamed_gain_is_followed_once_a_value_and_waits_quietly_for_the_pa
     assert reports.heard(channel, HEAVY, 0.5, JOYSTICK) is not None and channel.chain.pilot_gain == 0.5
 
 
+def test_a_text_the_stream_contradicts_is_undone_by_its_next_report() -> None:
+    channel, reports = _chain(), GainReports()
+    reports.heard(channel, HEAVY, 0.5, JOYSTICK)  # two presses: the stream has the second already
+    late = reports.told(channel, HEAVY, 0.75, JOYSTICK)  # the first press's text, late (the second's lost)
+    assert late is not None and channel.chain.pilot_gain == 0.75
+    undone = reports.heard(channel, HEAVY, 0.5, JOYSTICK)
+    assert undone is not None and "now 50 %" in undone.message and channel.chain.pilot_gain == 0.5
+    assert reports.heard(channel, HEAVY, 0.5, JOYSTICK) is None
+
+
+def test_a_refused_streamed_gain_is_decided_again_when_the_parameters_change() -> None:
+    channel, reports = _chain(), GainReports()
+    assert reports.heard(channel, HEAVY, 0.6, JOYSTICK) is not None  # refused: 0.25 to 1 in 4 steps
+    assert reports.heard(channel, HEAVY, 0.6, JOYSTICK) is None and channel.chain.pilot_gain == 1.0
+    fifths = {**JOYSTICK, "JS_GAIN_MIN": 0.2, "JS_GAIN_STEPS": 5.0}  # 0.2, 0.4, 0.6, 0.8, 1
+    followed = reports.heard(channel, HEAVY, 0.6000000238418579, fifths)  # float32 on the wire
+    assert followed is not None and channel.chain.pilot_gain == pytest.approx(0.6, abs=1e-9)
+
+
 def test_on_a_linear_channel_the_streamed_gain_is_said_only_when_it_changes() -> None:
     channel, reports = command_channel(preset("default-current"), HEAVY, 1, (50.0, 50.0, 10.0)), GainReports()
     assert reports.heard(channel, HEAVY, 1.0, JOYSTICK) is None  # the first report is not a change
     assert reports.heard(channel, HEAVY, 1.0, JOYSTICK) is None
     changed = reports.heard(channel, HEAVY, 0.75, JOYSTICK)
     assert changed is not None and "do not follow it" in changed.message
+    told = reports.told(channel, HEAVY, 0.5, JOYSTICK)  # a press: said by its text ...
+    assert told is not None and reports.heard(channel, HEAVY, 0.5, JOYSTICK) is None  # ... and only there

@@ -96,6 +96,26 @@ def _joystick(**changes: float) -> Observations:
     return replace(HEALTHY, joystick=tuple({**dict(HEALTHY.joystick), **changes}.items()))
 
 
+def test_the_gain_arduSub_streams_passes_if_its_buttons_can_give_it_and_fails_if_not() -> None:
+    from dataclasses import replace
+
+    def running(gain: float) -> str:
+        check = _by_name(HEAVY, replace(HEALTHY, running_gain=gain))["pilot_gain"]
+        return f"{check.status.value}: {check.line}"
+
+    assert running(1.0).endswith("as profile bluerov2-heavy says")  # the boot gain: nothing to say
+    unheard = _by_name(HEAVY, HEALTHY)["pilot_gain"]
+    assert unheard.status is CheckStatus.OK and unheard.line.endswith("a press is known by its text alone")
+    pressed = running(0.5)
+    assert pressed.startswith("ok:") and pressed.endswith("0.5 now, pressed since: the sticks follow it")
+    refused = running(0.6)  # between two of the steps 0.25 to 1: the parameters changed since the boot
+    assert refused.startswith("fail: ArduSub runs a pilot gain of 0.6 (its PilotGain)")
+    assert refused.endswith("cannot give: reboot the vehicle")
+    pre = Preflight(HEAVY)
+    pre.running_gain(0.6)
+    assert pre.obs.running_gain == 0.6
+
+
 def test_the_pilot_gain_is_the_one_ardusub_boots_with_and_the_throttle_gain_must_be_1() -> None:
     def gain(**changes: float) -> str:
         check = _by_name(HEAVY, _joystick(**changes))["pilot_gain"]
