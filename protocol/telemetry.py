@@ -185,6 +185,10 @@ class StatusRecord:
     time_to_go_s: float | None = _doc("mission time left; null for an open-ended mission")
     signing: bool = _doc("the link is MAVLink 2 signed")
     rejected_frames: int = _doc("frames refused: corrupt, unsigned, badly signed, replayed or foreign")
+    pilot_gain: float | None = _doc(
+        "ArduSub's pilot gain the sticks are computed for (its joystick's buttons, followed); null where the "
+        "commands are linear in force"
+    )
 
 
 @dataclass(frozen=True, slots=True)

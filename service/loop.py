@@ -186,8 +186,9 @@ class ServiceLoop(Dispatch):
     def status(self, now: float) -> StatusRecord:
         state, depth_ref = self._latest or (None, None)
         progress = Progress(*(self.mission.leg or (None, None)), depth_ref=depth_ref)
-        counters, signing = self.link.counters(), self.link.codec.signing
-        return status_record(self.sup, now, time.time(), self.run_id, state, progress, counters, signing)
+        counters, signing, gain = self.link.counters(), self.link.codec.signing, self.pilot.channel.pilot_gain
+        wall = time.time()
+        return status_record(self.sup, now, wall, self.run_id, state, progress, counters, signing, gain)
 
     def _publish_status(self, now: float) -> None:
         """Every STATUS_EVERY_S, the path now and then: a failure is said once, never the loop's end."""

@@ -75,11 +75,15 @@ def status_lines(status: Mapping[str, Any]) -> list[str]:
 
 def link_line(status: Mapping[str, Any]) -> str:
     heartbeat, rate = _num(status.get("heartbeat_age_s"), ".1f"), _num(status.get("state_rate_hz"), ".1f")
-    signing = "on" if status.get("signing") else "off"
+    signing, gain = "on" if status.get("signing") else "off", status.get("pilot_gain")
     return (
         f"  vehicle link    {link_verdict(status)}   heartbeat {heartbeat} s ago   states {rate} Hz   "
-        f"signing {signing}   rejected frames {status.get('rejected_frames')}"
+        f"signing {signing}   rejected frames {status.get('rejected_frames')}   pilot gain {_percent(gain)}"
     )
+
+
+def _percent(gain: float | None) -> str:
+    return "-" if gain is None else f"{gain * 100:.0f} %"
 
 
 def _num(value: float | None, fmt: str) -> str:

@@ -24,6 +24,8 @@ class LinearChannel:
     def __init__(self, full_scale: Wrench, heave_scale: float, target: int) -> None:
         self.full_scale, self.heave_scale, self.target = full_scale, heave_scale, target
 
+    pilot_gain = None  # linear in force: the sticks are not computed for any gain
+
     def delivered(self, wrench: Wrench) -> Wrench:
         return as_sent(wrench, self.full_scale)
 
@@ -51,6 +53,11 @@ class ChainChannel:
         got = self.chain.wrench((x, y, 500, r))
         self._asked, self._answer = wrench, ((got[0], got[1], got[2]), (x, y, r))
         return self._answer[0]
+
+    @property
+    def pilot_gain(self) -> float:
+        """The gain the sticks are computed for: the profile's, or the one the vehicle said."""
+        return self.chain.pilot_gain
 
     def follow_gain(self, gain: float) -> None:
         """ArduSub's pilot gain is now `gain` (its joystick's buttons): the sticks, and what they deliver,

@@ -69,6 +69,7 @@ def status_record(
     progress: Progress,
     counters: dict[str, int],
     signing: bool,
+    pilot_gain: float | None = None,
 ) -> StatusRecord:
     interval = sup.rate.median_interval
     last_state = sup.state_at
@@ -93,6 +94,7 @@ def status_record(
         time_to_go_s=max(end - mission_t, 0.0) if end is not None and mission_t is not None else None,
         signing=signing,
         rejected_frames=sum(counters.get(k, 0) for k in REJECTED),
+        pilot_gain=pilot_gain,
     )
 
 

@@ -121,6 +121,7 @@ def test_the_page_flies_the_vehicle_engage_and_stop_reach_it_and_a_lost_link_sho
         assert first_position_s <= 2.0
         assert _text(page, "armed") == "ARMED in MANUAL" and _text(page, "link") == "ok"
         assert _text(page, "engaged") == "not engaged" and site.net.manual_controls() == []
+        assert _text(page, "gain") == "100 %"  # the Heavy's sticks are computed for ArduSub's gain
 
         asked = time.monotonic()
         answer = _click(page, "engage")

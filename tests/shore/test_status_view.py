@@ -18,6 +18,7 @@ FLYING = {
     "time_to_go_s": 123.4,
     "signing": True,
     "rejected_frames": 2,
+    "pilot_gain": 0.5,
 }
 
 
@@ -50,5 +51,7 @@ def test_the_lines_say_the_vehicle_the_mission_and_the_link() -> None:
     assert "heading 87.2 deg" in second and "leg 3/8" in second and "to go 123 s" in second
     line = link_line(FLYING)
     assert "ok   heartbeat 0.4 s ago   states 20.0 Hz   signing on   rejected frames 2" in line
+    assert line.endswith("rejected frames 2   pilot gain 50 %")
+    assert link_line({**FLYING, "pilot_gain": None}).endswith("pilot gain -")  # linear commands: no gain
     bare = status_lines({"phase": "wait_vehicle", "engaged": False, "why": "waiting", "armed": None})
     assert bare[0] == "  not engaged: waiting   vehicle - in -" and "leg -" in bare[1]

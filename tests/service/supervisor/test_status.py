@@ -34,7 +34,7 @@ def _command(intent: Intent) -> CommandLong:
 
 
 def _record(s: Supervisor, now: float, state: VehicleState | None = None, **counters: int):
-    return status_record(s, now, 1e9, "host:1:2", state, Progress(2, 5, 1.5), counters, False)
+    return status_record(s, now, 1e9, "host:1:2", state, Progress(2, 5, 1.5), counters, False, 0.5)
 
 
 def test_before_the_first_heartbeat_nothing_of_the_vehicle_is_claimed() -> None:
@@ -80,6 +80,7 @@ def test_flying_it_reports_the_leg_the_depth_aim_and_the_time_to_go() -> None:
     assert math.isclose(r.heading_deg, 270.0)
     assert math.isclose(r.state_rate_hz, 20.0)
     assert r.rejected_frames == 3  # unknown messages are not refused frames
+    assert r.pilot_gain == 0.5  # the gain the sticks are computed for, as the loop hands it
     s.on_operator(2.4, _command(Intent.STOP))
     r = _record(s, 2.5, state)
     assert r.engaged is False and r.target_depth_m is None
