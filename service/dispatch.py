@@ -144,6 +144,7 @@ class Dispatch:
 
     def _after_reboot(self) -> Emit | None:
         self.gain_reports.forget()  # the next streamed gain is decided afresh: the boot gain, or a new press
+        self.sup.preflight.running_gain(None)
         return pilot_gain.after_reboot(self.pilot.channel, self.pilot.profile, self._joystick())
 
     def _usbl_fix(self, msg: GpsRawInt) -> None:

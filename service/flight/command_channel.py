@@ -21,10 +21,10 @@ Wrench = tuple[float, float, float]
 
 
 class LinearChannel:
+    pilot_gain = None  # linear in force: the sticks are not computed for any gain
+
     def __init__(self, full_scale: Wrench, heave_scale: float, target: int) -> None:
         self.full_scale, self.heave_scale, self.target = full_scale, heave_scale, target
-
-    pilot_gain = None  # linear in force: the sticks are not computed for any gain
 
     def delivered(self, wrench: Wrench) -> Wrench:
         return as_sent(wrench, self.full_scale)

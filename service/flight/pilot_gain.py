@@ -22,6 +22,9 @@ from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, button_
 from auv_npc.vehicles.profile import VehicleProfile
 
 EVENT = "pilot_gain"
+# Two gains this close are one: the buttons' gains reached by different paths (a text's rounding, the
+# stream's float32) differ by ~1e-9, and a change of that size moves no stick by more than 1 us of PWM.
+SAME_GAIN = 1e-6
 
 
 def follow(
@@ -46,7 +49,7 @@ def follow(
             f"{joystick['JS_GAIN_STEPS']:g}): ignored"
         )
         return Emit("warn", EVENT, text, fields={"gain": said})
-    if gain == channel.chain.pilot_gain:
+    if abs(gain - channel.chain.pilot_gain) <= SAME_GAIN:
         return None
     channel.follow_gain(gain)
     surge = channel.chain.wrench((1000, 0, 500, 0))[0]  # full stick ahead: the most surge there is now
@@ -71,7 +74,7 @@ def after_reboot(
     if chain is None or not isinstance(channel, ChainChannel):
         return None
     gain = boot_gain(joystick) if _known(joystick) else chain.pilot_gain
-    if channel.chain.pilot_gain == gain:
+    if abs(channel.chain.pilot_gain - gain) <= SAME_GAIN:
         return None
     channel.follow_gain(gain)
     text = f"the vehicle restarted: ArduSub's pilot gain is the one it boots with, {gain * 100:.0f} %"
@@ -93,8 +96,9 @@ class GainReports:
     def told(
         self, channel: CommandChannel, profile: VehicleProfile, said: float, joystick: Mapping[str, float]
     ) -> Emit | None:
-        """A "#Gain" text: followed at once; the stream's report of the same gain is then no news."""
-        self.said = said
+        """A "#Gain" text: followed at once; the stream's report of the same gain is then no news, and one
+        it refused before is decided again (the text may have moved the sticks off it)."""
+        self.said, self.refused = said, None
         return follow(channel, profile, said, joystick)
 
     def heard(

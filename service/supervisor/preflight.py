@@ -59,8 +59,9 @@ class Preflight:
         if self.obs.vehicle_type != vehicle_type or not self.obs.frames_arrived:
             self._set(vehicle_type=vehicle_type, frames_arrived=True)
 
-    def running_gain(self, gain: float) -> None:
-        """The pilot gain the vehicle streams (its PilotGain): the one its joystick runs now."""
+    def running_gain(self, gain: float | None) -> None:
+        """The pilot gain the vehicle streams (its PilotGain): the one its joystick runs now. None: the
+        vehicle restarted, and what it ran before is not what it runs."""
         if gain != self.obs.running_gain:
             self._set(running_gain=gain)
 

@@ -146,7 +146,7 @@ def _pilot_gain(exp: Expectations, obs: Observations) -> Check:
         problems.append(
             f"JS_THR_GAIN = {throttle:g} scales the throttle the service computes for 1: set JS_THR_GAIN = 1"
         )
-    running, now = obs.running_gain, ""
+    running, note = obs.running_gain, ""
     if running is not None and button_gain(running, seen) is None:
         # the gain in use is not one these parameters give: they changed since the boot, and the sticks
         # could be computed for neither
@@ -155,15 +155,15 @@ def _pilot_gain(exp: Expectations, obs: Observations) -> Check:
             f"({given}, JS_GAIN_STEPS = {seen['JS_GAIN_STEPS']:g}) cannot give: reboot the vehicle"
         )
     elif running is not None and abs(running - gain) > GAIN_TOLERANCE:
-        now = f"; {running:.3g} now, pressed since: the sticks follow it"
+        note = f"; it runs {running:.3g} (its PilotGain), not the boot gain: the sticks follow it"
     elif running is None:
-        now = "; no PilotGain streamed yet (SRn_EXT_STAT): a press is known by its text alone"
+        note = "; no PilotGain heard by this check (SRn_EXT_STAT): a press may be known by its text alone"
     if problems:
         return Check("pilot_gain", CheckStatus.FAIL, "; ".join(problems))
     return Check(
         "pilot_gain",
         CheckStatus.OK,
-        f"pilot gain {gain:g} ({given}), JS_THR_GAIN 1, as profile {exp.profile} says{now}",
+        f"pilot gain {gain:g} ({given}), JS_THR_GAIN 1, as profile {exp.profile} says{note}",
     )
 
 

@@ -69,7 +69,7 @@ def status_record(
     progress: Progress,
     counters: dict[str, int],
     signing: bool,
-    pilot_gain: float | None = None,
+    pilot_gain: float | None,
 ) -> StatusRecord:
     interval = sup.rate.median_interval
     last_state = sup.state_at

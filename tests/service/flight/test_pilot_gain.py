@@ -110,6 +110,21 @@ def test_a_text_the_stream_contradicts_is_undone_by_its_next_report() -> None:
     assert reports.heard(channel, HEAVY, 0.5, JOYSTICK) is None
 
 
+def test_a_text_and_the_stream_of_one_press_are_one_change_whatever_their_rounding() -> None:
+    channel, reports = _chain(), GainReports()
+    tenths = {**JOYSTICK, "JS_GAIN_MIN": 0.10000000149011612, "JS_GAIN_STEPS": 10.0}  # float32 0.1, 1, 10
+    assert reports.told(channel, HEAVY, 0.6, tenths) is not None  # "#Gain is 60%"
+    assert reports.heard(channel, HEAVY, 0.6000000238418579, tenths) is None  # its stream: no news
+
+
+def test_after_a_refusal_a_text_that_moves_the_sticks_is_contradicted_aloud() -> None:
+    channel, reports = _chain(), GainReports()
+    assert reports.heard(channel, HEAVY, 0.6, JOYSTICK) is not None  # refused
+    reports.told(channel, HEAVY, 0.75, JOYSTICK)
+    again = reports.heard(channel, HEAVY, 0.6, JOYSTICK)
+    assert again is not None and "ignored" in again.message and channel.chain.pilot_gain == 0.75
+
+
 def test_a_refused_streamed_gain_is_decided_again_when_the_parameters_change() -> None:
     channel, reports = _chain(), GainReports()
     assert reports.heard(channel, HEAVY, 0.6, JOYSTICK) is not None  # refused: 0.25 to 1 in 4 steps
@@ -125,5 +140,6 @@ def test_on_a_linear_channel_the_streamed_gain_is_said_only_when_it_changes() ->
     assert reports.heard(channel, HEAVY, 1.0, JOYSTICK) is None
     changed = reports.heard(channel, HEAVY, 0.75, JOYSTICK)
     assert changed is not None and "do not follow it" in changed.message
+    assert channel.pilot_gain is None  # the status record's null
     told = reports.told(channel, HEAVY, 0.5, JOYSTICK)  # a press: said by its text ...
     assert told is not None and reports.heard(channel, HEAVY, 0.5, JOYSTICK) is None  # ... and only there

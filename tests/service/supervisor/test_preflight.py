@@ -104,16 +104,22 @@ def test_the_gain_arduSub_streams_passes_if_its_buttons_can_give_it_and_fails_if
         return f"{check.status.value}: {check.line}"
 
     assert running(1.0).endswith("as profile bluerov2-heavy says")  # the boot gain: nothing to say
+    assert running(0.75000001).startswith("ok:")  # a gain the buttons give, a hair off in float32
     unheard = _by_name(HEAVY, HEALTHY)["pilot_gain"]
-    assert unheard.status is CheckStatus.OK and unheard.line.endswith("a press is known by its text alone")
+    assert unheard.status is CheckStatus.OK and "no PilotGain heard by this check" in unheard.line
     pressed = running(0.5)
-    assert pressed.startswith("ok:") and pressed.endswith("0.5 now, pressed since: the sticks follow it")
+    assert pressed.startswith("ok:") and pressed.endswith("not the boot gain: the sticks follow it")
     refused = running(0.6)  # between two of the steps 0.25 to 1: the parameters changed since the boot
     assert refused.startswith("fail: ArduSub runs a pilot gain of 0.6 (its PilotGain)")
     assert refused.endswith("cannot give: reboot the vehicle")
-    pre = Preflight(HEAVY)
+    pre = Preflight(HEAVY)  # what the loop hands it: the stream's gain, then a restart of the vehicle
+    for name, value in dict(HEALTHY.joystick).items():
+        pre.param(name, value)
     pre.running_gain(0.6)
-    assert pre.obs.running_gain == 0.6
+    pre.tick(1.0, streaming=True)
+    assert any("runs a pilot gain of 0.6" in line for line in pre.problems(1.0))
+    pre.running_gain(None)  # rebooted: it runs its boot gain, until its stream says otherwise
+    assert not any("pilot_gain" in line for line in pre.problems(1.0))
 
 
 def test_the_pilot_gain_is_the_one_ardusub_boots_with_and_the_throttle_gain_must_be_1() -> None:
