@@ -1,5 +1,7 @@
-"""Telemetry streams as ArduSub keeps them: all off at boot, each set by SET_MESSAGE_INTERVAL or by a
-REQUEST_DATA_STREAM group, in simulated time. Pure."""
+"""Telemetry streams as ArduSub keeps them, each set by SET_MESSAGE_INTERVAL or by a REQUEST_DATA_STREAM
+group, in simulated time. Pure. All are off at boot, as on a port whose SRn_ rates are 0: ArduSub's own
+defaults (GCS_MAVLink_Parameters.cpp: EXT_STAT 2, POSITION 3, EXTRA1 10 Hz, ...) are not modelled, so a
+peer gets what it asks for and nothing else."""
 
 from __future__ import annotations
 
