@@ -88,7 +88,7 @@ class ServiceLoop(Dispatch):
         self.stats = LoopStats()
         self.mission = MissionTraffic(pilot, link)
         self.rehearsal = Rehearsal(pilot) if warm_up else None
-        self.gain_reports = GainReports()  # the gain the vehicle streams, decided once a value
+        self.gain_reports = GainReports()  # what the vehicle said of its gain: each thing is said once
         self._stop_reason: str | None = None
         self._waited = False  # this batch was found waiting after a rehearsal
         self._wake_by = 0.0  # the latest the loop asked to wake: later than that, it was held up
