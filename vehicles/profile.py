@@ -132,6 +132,10 @@ class HeaveModel:
     z_ww: float
     buoyancy_offset: float
 
+    def steady_force(self, w: float) -> float:
+        """The thrust (N down) that holds the heave rate `w` (m/s down) against damping and net weight."""
+        return -(self.buoyancy_offset + self.z_w * w + self.z_ww * abs(w) * w)
+
 
 SECTIONS: dict[str, type] = {
     "rigid_body": RigidBody,

@@ -53,7 +53,8 @@ def follow(
         return None
     channel.follow_gain(gain)
     surge = channel.chain.wrench((1000, 0, 500, 0))[0]  # full stick ahead: the most surge there is now
-    fields = {"gain": gain, "most_surge_n": surge}
+    climb, dive = -channel.chain.wrench((0, 0, 1000, 0))[3], channel.chain.wrench((0, 0, 0, 0))[3]
+    fields = {"gain": gain, "most_surge_n": surge, "most_climb_n": climb, "most_dive_n": dive}
     chain = profile.thrust_chain()
     assert chain is not None  # a chain channel is the profile's chain
     if abs(gain - chain.pilot_gain) <= GAIN_TOLERANCE:
@@ -62,7 +63,23 @@ def follow(
         f"ArduSub's pilot gain is now {shown} (its joystick's gain buttons; the profile's is "
         f"{chain.pilot_gain * 100:.0f} %): the sticks follow it; the most surge is {surge:.0f} N"
     )
-    return Emit("warn", EVENT, text, fields=fields)
+    return Emit("warn", EVENT, text + depth_reach(profile, climb, dive), fields=fields)
+
+
+def depth_reach(profile: VehicleProfile, climb: float, dive: float) -> str:
+    """What the throttle the gain leaves cannot do: the plan's depth changes at the profile's depth rate,
+    held against the heave model's damping and net weight ("" when it can). The depth hold still flies,
+    slower than planned: docs/controller.md measures the lag."""
+    rate = profile.planning.max_depth_rate
+    model = profile.heave_model()
+    need_up, need_down = -model.steady_force(-rate), model.steady_force(rate)
+    if climb >= need_up and dive >= need_down:
+        return ""
+    return (
+        f"; its vertical thrusters climb with {climb:.1f} N and dive with {dive:.1f} N, and the profile's "
+        f"{rate:g} m/s depth rate needs {need_up:.1f} N up and {need_down:.1f} N down: depth changes will "
+        "lag the plan"
+    )
 
 
 def after_reboot(

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
 
 from auv_npc.service.flight.depth_hold import DepthHold
 from auv_npc.service.mission import DepthSample
+from auv_npc.service.mission.depth import build_depth
 from auv_npc.sitl.heave import HeaveParams, heave_state, rk4_heave
 from auv_npc.vehicles.profile import load_profile
 
@@ -48,3 +50,30 @@ def test_a_non_finite_depth_is_refused() -> None:
     hold = DepthHold(profile.heave_model(), profile.thrusters.z, DELAY, PERIOD)
     with pytest.raises(ValueError, match="non-finite"):
         hold.command(0.0, math.nan, 0.0, DepthSample(2.0, 0, 0), DepthSample(2.0, 0, 0))
+
+
+def _climb_lag(gain: float) -> float:
+    """RMS (m) behind the mission's 5 -> 2 m climb, the thrust the chain gives at `gain` flown."""
+    profile = load_profile("bluerov2-heavy")
+    m, limits = profile.heave_model(), profile.planning
+    chain = dataclasses.replace(profile.thrust_chain(), pilot_gain=gain)
+    plan = build_depth(5.0, [2.0], [0.0], limits.max_depth_rate, limits.max_accel, limits.max_jerk)
+    hold = DepthHold(m, profile.thrusters.z, DELAY, PERIOD)
+    plant = HeaveParams(m.inertia, m.z_w, m.z_ww, m.buoyancy_offset, None, profile.thrusters.time_constant)
+    s, in_flight, squares = heave_state(5.0), [0.0] * round(DELAY / PERIOD), 0.0
+    steps = round(60.0 / PERIOD)
+    for k in range(steps):
+        asked = hold.command(k * PERIOD, s[0], s[1], plan.at(k * PERIOD), plan.at(k * PERIOD + DELAY))
+        in_flight.append(chain.wrench((0, 0, chain.throttle_stick(asked), 0))[3])
+        force = in_flight.pop(0)
+        for _ in range(5):
+            s = rk4_heave(plant, s, force, PERIOD / 5)
+        squares += (s[0] - plan.at((k + 1) * PERIOD).z) ** 2
+    return math.sqrt(squares / steps)
+
+
+def test_at_a_quarter_pilot_gain_the_climb_lags_the_plan_as_the_gain_event_says() -> None:
+    # the pilot_gain event warns of it below the 15.2 N a 0.2 m/s climb needs (9.6 N at 25 %, 46 N at 50 %)
+    half, quarter = _climb_lag(0.5), _climb_lag(0.25)
+    assert half < 0.01, half
+    assert quarter > 10 * half, (quarter, half)

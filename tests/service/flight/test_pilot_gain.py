@@ -33,6 +33,18 @@ def test_a_lower_gain_is_followed_and_said_with_the_surge_left_and_the_profiles_
     assert channel.encode(channel.delivered(wanted)) == before
 
 
+def test_a_gain_whose_throttle_cannot_hold_the_profiles_depth_rate_says_so_with_the_forces() -> None:
+    channel = _chain()
+    half = follow(channel, HEAVY, 0.5, JOYSTICK)
+    assert half is not None and "depth" not in half.message  # 46 N up, 59 N down: enough
+    assert half.fields["most_climb_n"] > 46 and half.fields["most_dive_n"] > 59
+    quarter = follow(channel, HEAVY, 0.25, JOYSTICK)
+    assert quarter is not None and quarter.level == "warn"
+    # 0.2 m/s against z_w 33 kg/s, z_ww 190 kg/m and 0.98 N of net weight: 15.2 N up, 13.2 N down
+    assert "climb with 9.6 N and dive with 12.2 N" in quarter.message
+    assert "0.2 m/s depth rate needs 15.2 N up and 13.2 N down: depth changes will lag" in quarter.message
+
+
 def test_a_gain_the_buttons_cannot_give_or_any_before_the_parameters_came_is_refused() -> None:
     channel = _chain()
     for said in (0.1, 0.6):  # below JS_GAIN_MIN; between two steps
