@@ -1,7 +1,8 @@
 """ArduSub's behaviour towards a ground station, as far as the service depends on it. Pure: no I/O, no clock.
 
 MANUAL_CONTROL moves the vehicle only when armed, in MANUAL mode, and sent from SYSID_MYGCS; the pilot-input
-failsafe (FS_PILOT_INPUT, FS_PILOT_TIMEOUT) is emulated since ArduSub's own SITL compiles it out.
+failsafe (FS_PILOT_INPUT, FS_PILOT_TIMEOUT) is emulated since ArduSub's own SITL compiles it out. Its buttons
+act as ArduSub's default joystick map gives them (below).
 """
 
 from __future__ import annotations
@@ -19,6 +20,13 @@ from auv_npc.vehicles.thrust_chain import ThrustChain
 MODES = frozenset({MODE_STABILIZE, MODE_ALT_HOLD, MODE_MANUAL})  # the modes this vehicle has
 
 FS_PILOT_DISABLED, FS_PILOT_WARN, FS_PILOT_DISARM = 0, 1, 2
+
+# ArduSub's default joystick map (ArduSub/joystick.cpp, default_js_buttons; BTNn_FUNCTION is not modelled):
+# the functions a pilot's buttons have that the service sees. While the shift button is held, 11 and 12
+# trim the pitch instead of stepping the gain (the trim is not modelled: the hull takes no pitch input).
+MODE_BUTTONS = {1: MODE_MANUAL, 2: MODE_ALT_HOLD, 3: MODE_STABILIZE}
+DISARM_BUTTON, SHIFT_BUTTON, ARM_BUTTON = 4, 5, 6
+GAIN_STEPS = {GAIN_INC_BUTTON: 1, GAIN_DEC_BUTTON: -1}
 
 # Parameters the vehicle answers for, with ArduSub's defaults; SIM_* are this SITL's link model.
 DEFAULT_PARAMS: dict[str, float] = {
@@ -71,7 +79,7 @@ class SubState:
         elif source_system != int(self.params["SYSID_MYGCS"]):
             reason = "wrong_sysid"
         else:
-            self._press(buttons)  # ArduSub acts on its ground station's buttons, armed or not
+            self._press(t, buttons)  # ArduSub acts on its ground station's buttons, armed or not
             # ArduSub counts any MANUAL_CONTROL from its GCS as pilot input, armed or not.
             self.last_pilot_input = t
             if self.failsafe:
@@ -87,11 +95,21 @@ class SubState:
         self.ignored[reason] += 1
         return reason
 
-    def _press(self, buttons: int) -> None:
+    def _press(self, t: float, buttons: int) -> None:
+        """ArduSub's handle_jsbutton_press for each button down, in button order: a mode, arm and disarm on
+        every message the button is held in, as ArduSub runs them; a gain step only as it goes down, and
+        not with shift held."""
         pressed, self.buttons = buttons & ~self.buttons, buttons
-        for button, step in ((GAIN_INC_BUTTON, 1), (GAIN_DEC_BUTTON, -1)):
-            if pressed >> button & 1:
-                self.step_gain(step)
+        shift = bool(buttons >> SHIFT_BUTTON & 1)
+        for button in range(16):
+            if not buttons >> button & 1:
+                continue
+            if button in MODE_BUTTONS:
+                self.set_mode(MODE_BUTTONS[button])
+            elif button in (DISARM_BUTTON, ARM_BUTTON):
+                self.arm(t, button == ARM_BUTTON)
+            elif button in GAIN_STEPS and pressed >> button & 1 and not shift:
+                self.step_gain(GAIN_STEPS[button])
 
     def step_gain(self, step: int) -> None:
         """ArduSub's gain_inc (+1) and gain_dec (-1): the bounds held in range (and saved), one step of

@@ -179,9 +179,14 @@ class SitlServer:
             if stamp <= self._stopped_at + 1e-9:
                 self.sub.ignored["superseded"] += 1  # answers a state from before the thrust was stopped
                 return
+            before = (self.sub.armed, self.sub.mode)
             wrench = self.gcs.manual_control(msg, frame.src_system, stamp)
             if wrench is not None:
                 self.uplink.receive(stamp, wrench)
+            if (self.sub.armed, self.sub.mode) != before:  # a joystick button: told at once, as a command is
+                self.transport.send(reports.heartbeat(self.sub))
+                if wrench is None:
+                    self._stop_thrust()  # disarmed, or out of MANUAL: the pilot has the vehicle
             return
         src = (frame.src_system, frame.src_component)
         if self.missions.wants(msg):
@@ -199,12 +204,8 @@ class SitlServer:
         mode_before = self.sub.mode
         reply = self.gcs.handle(msg, src, self.t)
         if isinstance(msg, RequestDataStream):
-            log.info(
-                "streams set by REQUEST_DATA_STREAM from %d: group %d at %d Hz",
-                frame.src_system,
-                msg.req_stream_id,
-                msg.req_message_rate,
-            )
+            asked = (frame.src_system, msg.req_stream_id, msg.req_message_rate)
+            log.info("streams set by REQUEST_DATA_STREAM from %d: group %d at %d Hz", *asked)
         for out in reply.messages:
             self.transport.send(out)
         for msg_id in reply.send_now:

@@ -96,3 +96,41 @@ def test_the_gain_buttons_step_the_pilot_gain_as_arduSubs_joystick_does() -> Non
     sub.set_param("JS_GAIN_STEPS", 1.0)
     sub.step_gain(-1)
     assert sub.gain == 1.0  # one step: JS_GAIN_DEFAULT within its bounds
+
+
+def test_the_joystick_buttons_arm_disarm_and_change_mode_as_arduSubs_default_map_gives_them() -> None:
+    from auv_npc.protocol.mavlink import MODE_ALT_HOLD
+    from auv_npc.sitl.ardusub import ARM_BUTTON, DISARM_BUTTON, MODE_BUTTONS
+
+    depth_hold = next(b for b, mode in MODE_BUTTONS.items() if mode == MODE_ALT_HOLD)
+    assert (DISARM_BUTTON, ARM_BUTTON, depth_hold) == (4, 6, 2)  # ArduSub's default_js_buttons
+    s = SubState()
+    assert s.manual_control_gate(0.0, 255, 1, 1 << ARM_BUTTON) is None  # armed by the button, then flown
+    assert s.armed and s.events == ["Armed"]
+    assert s.manual_control_gate(0.1, 254, 1, 1 << DISARM_BUTTON) == "wrong_sysid" and s.armed
+    assert s.manual_control_gate(0.2, 255, 1, 1 << depth_hold) == "not_manual_mode"
+    assert s.mode == MODE_ALT_HOLD
+    s.set_mode(MODE_MANUAL)  # a ground station's command, with the button still held:
+    s.manual_control_gate(0.3, 255, 1, 1 << depth_hold)
+    assert s.mode == MODE_ALT_HOLD  # ArduSub runs a mode button on every message it is held in
+    s.manual_control_gate(0.4, 255, 1, 1 << 1)
+    assert s.mode == MODE_MANUAL
+    assert s.manual_control_gate(0.5, 255, 1, 1 << DISARM_BUTTON | 1 << ARM_BUTTON) is None  # in button order
+    assert s.manual_control_gate(0.6, 255, 1, 1 << DISARM_BUTTON) == "disarmed"
+    assert not s.armed and s.events == ["Armed", "Disarmed", "Armed", "Disarmed"]
+
+
+def test_with_shift_held_the_gain_buttons_do_not_step_the_gain() -> None:
+    from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON
+    from auv_npc.sitl.ardusub import SHIFT_BUTTON
+
+    s = SubState()
+    s.set_param("JS_GAIN_DEFAULT", 1.0)
+    shift, dec = 1 << SHIFT_BUTTON, 1 << GAIN_DEC_BUTTON
+    s.manual_control_gate(0.0, 255, 1, shift)
+    s.manual_control_gate(0.1, 255, 1, shift | dec)  # its shift function, trim pitch (not modelled)
+    s.manual_control_gate(0.2, 255, 1, dec)  # shift let go, the button still down: no new press
+    assert s.gain == 1.0 and s.events == []
+    s.manual_control_gate(0.3, 255, 1, 0)
+    s.manual_control_gate(0.4, 255, 1, dec)
+    assert s.gain == 0.75 and s.events == ["#Gain is 75%"]
