@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
 from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON, gain_text
+from auv_npc.sitl.input_hold import NEUTRAL, InputHold, Sticks
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, gain_bounds, stepped_gain
 from auv_npc.vehicles.thrust_chain import ThrustChain
 
@@ -22,10 +23,11 @@ MODES = frozenset({MODE_STABILIZE, MODE_ALT_HOLD, MODE_MANUAL})  # the modes thi
 FS_PILOT_DISABLED, FS_PILOT_WARN, FS_PILOT_DISARM = 0, 1, 2
 
 # ArduSub's default joystick map (ArduSub/joystick.cpp, default_js_buttons; BTNn_FUNCTION is not modelled):
-# the functions a pilot's buttons have that the service sees. While the shift button is held, 11 and 12
-# trim the pitch instead of stepping the gain (the trim is not modelled: the hull takes no pitch input).
+# the functions a pilot's buttons have that the service sees, the input hold among them. While the shift
+# button is held, 11 and 12 trim the pitch instead of stepping the gain (the trim is not modelled: the hull
+# takes no pitch input).
 MODE_BUTTONS = {1: MODE_MANUAL, 2: MODE_ALT_HOLD, 3: MODE_STABILIZE}
-DISARM_BUTTON, SHIFT_BUTTON, ARM_BUTTON = 4, 5, 6
+DISARM_BUTTON, SHIFT_BUTTON, ARM_BUTTON, INPUT_HOLD_BUTTON = 4, 5, 6, 8
 GAIN_STEPS = {GAIN_INC_BUTTON: 1, GAIN_DEC_BUTTON: -1}
 
 # Parameters the vehicle answers for, with ArduSub's defaults; SIM_* are this SITL's link model.
@@ -63,6 +65,8 @@ class SubState:
     events: list[str] = field(default_factory=list)  # STATUSTEXTs to send
     pilot_gain: float | None = None  # set by the joystick's gain buttons since boot; None: the boot gain
     buttons: int = 0  # the last MANUAL_CONTROL's buttons from the ground station (a press is an edge)
+    hold: InputHold = field(default_factory=InputHold)  # the pilot's input hold (sitl/input_hold.py)
+    sticks: Sticks = NEUTRAL  # the last MANUAL_CONTROL's x, y, z as ArduSub flies them: the hold added
 
     @property
     def in_manual(self) -> bool:
@@ -72,14 +76,17 @@ class SubState:
     def sysid(self) -> int:
         return int(self.params["SYSID_THISMAV"])
 
-    def manual_control_gate(self, t: float, source_system: int, target: int, buttons: int = 0) -> str | None:
-        """None if the command is to act, else the reason ArduSub would ignore it."""
+    def manual_control_gate(
+        self, t: float, source_system: int, target: int, buttons: int = 0, sticks: Sticks = NEUTRAL
+    ) -> str | None:
+        """None if the command is to act (with `self.sticks`), else the reason ArduSub would ignore it."""
         if target not in (0, self.sysid):
             reason = "wrong_target"
         elif source_system != int(self.params["SYSID_MYGCS"]):
             reason = "wrong_sysid"
         else:
             self._press(t, buttons)  # ArduSub acts on its ground station's buttons, armed or not
+            self.sticks = self.hold.sticks(*sticks)
             # ArduSub counts any MANUAL_CONTROL from its GCS as pilot input, armed or not.
             self.last_pilot_input = t
             if self.failsafe:
@@ -110,6 +117,9 @@ class SubState:
                 self.arm(t, button == ARM_BUTTON)
             elif button in GAIN_STEPS and pressed >> button & 1 and not shift:
                 self.step_gain(GAIN_STEPS[button])
+            elif button == INPUT_HOLD_BUTTON and pressed >> button & 1 and self.armed:
+                said = self.hold.press()
+                self.events += [said] if said else []
 
     def step_gain(self, step: int) -> None:
         """ArduSub's gain_inc (+1) and gain_dec (-1): the bounds held in range (and saved), one step of
@@ -120,8 +130,8 @@ class SubState:
         self.events.append(gain_text(self.pilot_gain))
 
     def restart_joystick(self) -> None:
-        """The autopilot restarted: the gain is the one it boots with again."""
-        self.pilot_gain, self.buttons = None, 0
+        """The autopilot restarted: the gain is the one it boots with again, and no input is held."""
+        self.pilot_gain, self.buttons, self.hold = None, 0, InputHold()
 
     @property
     def gain(self) -> float:
@@ -133,6 +143,8 @@ class SubState:
             return True
         if armed:
             self.last_pilot_input = t  # the failsafe timer starts at arming
+        else:
+            self.hold.clear()  # ArduSub's disarm clears the input hold
         self.armed = armed
         self.events.append("Armed" if armed else "Disarmed")
         return True

@@ -58,12 +58,17 @@ class GroundStationHandler:
         """What a MANUAL_CONTROL asks of the thrusters, (X, Y, N, Z down), if ArduSub would act on it at t
         (else None, counted)."""
         self.last_manual_control = msg
-        if self.sub.manual_control_gate(t, source_system, msg.target, msg.buttons) is not None:
+        sticks = (msg.x, msg.y, msg.z)
+        if self.sub.manual_control_gate(t, source_system, msg.target, msg.buttons, sticks) is not None:
             return None
+        x, y, z = self.sub.sticks  # the pilot's input hold added
         if self.chain is not None:
-            return self.sub.thrust_chain(self.chain).wrench((msg.x, msg.y, msg.z, msg.r))
-        x, y, n = manual_control_to_wrench(msg, (self.scale.x, self.scale.y, self.scale.r))
-        return (x, y, n, heave_force(msg, self.scale.z))
+            return self.sub.thrust_chain(self.chain).wrench((x, y, z, msg.r))  # its RC limits clip them
+        held = ManualControl(
+            msg.target, _clip(x, -1000, 1000), _clip(y, -1000, 1000), _clip(z, 0, 1000), msg.r
+        )
+        fx, fy, n = manual_control_to_wrench(held, (self.scale.x, self.scale.y, self.scale.r))
+        return (fx, fy, n, heave_force(held, self.scale.z))
 
     def handle(self, msg: Message, src: tuple[int, int], t: float) -> GcsReply:
         reply = GcsReply()
@@ -122,3 +127,7 @@ class GroundStationHandler:
         name = names[index]
         kind = PARAM_INT32 if name in INTEGER_PARAMS else PARAM_REAL32
         return ParamValue(name, self.sub.params[name], kind, len(names), index)
+
+
+def _clip(v: int, low: int, high: int) -> int:
+    return min(max(v, low), high)
