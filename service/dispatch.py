@@ -12,6 +12,7 @@ import time
 from auv_npc.protocol.command import neutral
 from auv_npc.protocol.command_sender import CommandResult
 from auv_npc.protocol.ids import GPS_FIX_TYPE_3D, MAV_TYPE_ONBOARD_CONTROLLER
+from auv_npc.protocol.input_hold import input_hold_from_text
 from auv_npc.protocol.messages import (
     Attitude,
     CommandAck,
@@ -114,6 +115,9 @@ class Dispatch:
         elif isinstance(msg, Statustext):
             self.events.emit("info", "vehicle_text", msg.text)
             self._gain_said(gain_from_text(msg.text), now, streamed=False)
+            held = input_hold_from_text(msg.text)
+            if held is not None:
+                self.execute(self.sup.on_input_hold(now, held), now)
         elif isinstance(msg, NamedValueFloat):
             self._gain_said(gain_from_named_value(msg.name, msg.value), now, streamed=True)
         elif isinstance(msg, EkfStatusReport):
@@ -142,7 +146,8 @@ class Dispatch:
         if followed is not None:
             self.execute([followed], now)
 
-    def _after_reboot(self) -> Emit | None:
+    def _after_reboot(self, now: float) -> Emit | None:
+        self.execute(self.sup.on_input_hold(now, False, "the vehicle restarted"), now)
         self.gain_reports.forget()  # the next streamed gain is decided afresh: the boot gain, or a new press
         self.sup.preflight.running_gain(None)
         return pilot_gain.after_reboot(self.pilot.channel, self.pilot.profile, self._joystick())

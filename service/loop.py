@@ -107,7 +107,7 @@ class ServiceLoop(Dispatch):
             self.stats.states_expired += 1
             return
         intake = self.intake.accept(state)
-        rebooted = self._after_reboot() if intake.verdict is Verdict.REBOOT else None
+        rebooted = self._after_reboot(now) if intake.verdict is Verdict.REBOOT else None
         answer, actions = self.sup.on_state(now, intake)
         for a in actions:
             if isinstance(a, Engage):

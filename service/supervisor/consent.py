@@ -1,5 +1,6 @@
 """The Supervisor's rules of consent, pure: the operator's start, stop and resume, other controllers on
-the link, and the conditions a start is judged by (engagement.py decides; this carries it out).
+the link, the pilot's input hold (ArduSub adds it to every command: protocol/input_hold.py), and the
+conditions a start is judged by (engagement.py decides; this carries it out).
 
 A part of `Supervisor` (supervisor.py holds its state); split by topic only to keep each file short."""
 
@@ -14,6 +15,10 @@ from auv_npc.service.supervisor.operator_commands import OperatorCommand
 from auv_npc.service.supervisor.phases import FLYING
 
 WAITING_EVERY_S = 30.0  # while waiting for the operator, said again this often
+INPUT_HOLD = (
+    "the pilot's input hold is set (ArduSub adds it to every MANUAL_CONTROL, ours too): clear it "
+    "(input_hold_set with the sticks at rest) or disarm"
+)
 
 
 class Consent:
@@ -55,6 +60,22 @@ class Consent:
             out += self._release(now, "another controller on the link")
         return out
 
+    def on_input_hold(self, now: float, held: bool, why: str = "#Input Hold Disabled") -> list[Action]:
+        """ArduSub's input hold was set (its "#Input Hold Set") or cleared (its text, a disarm, a restart)."""
+        if held == self.input_hold:
+            return []
+        self.input_hold = held
+        if not held:
+            return [emit("info", "input_hold_cleared", f"ArduSub's input hold is cleared ({why})")]
+        out: list[Action] = [emit("warn", "input_hold", f"{INPUT_HOLD}; not engaging")]
+        if self.phase in FLYING:
+            out += self._release(now, "the pilot's input hold is set")
+        return out
+
+    def _blocking(self, now: float) -> str | None:
+        """Another controller on the link, or the pilot's held input: either adds to what we send."""
+        return self.peers.blocking(now) or (INPUT_HOLD if self.input_hold else None)
+
     def _fresh(self, now: float) -> bool:
         return self._last_state_wall is not None and now - self._last_state_wall <= self.cfg.stale_timeout
 
@@ -63,7 +84,7 @@ class Consent:
             self.phase,
             self.flyable,
             self._fresh(now),
-            self.peers.blocking(now),
+            self._blocking(now),
             () if self.cfg.engage_on_arm else self.preflight_problems(now),  # on-arm: said, not waited for
             self._mode_names(),
         )

@@ -60,6 +60,7 @@ class Supervisor(FlightRules, Consent, Timers):
         self.mismatch: str | None = None  # the vehicle is not the profile's: why
         self.tilted_states = 0  # flown states in a row beyond --max-tilt-deg
         self._blocked: tuple[str, tuple[int, int]] | None = None  # the other controller last said
+        self.input_hold = False  # ArduSub said the pilot's input hold is set (consent.py)
         self._next_waiting = 0.0
         self.phase = Phase.WAIT_VEHICLE
         self.armed = False
@@ -179,6 +180,8 @@ class Supervisor(FlightRules, Consent, Timers):
         elif changed:
             said = f"{'armed' if armed else 'disarmed'} in {name}"
             out.append(emit("info", "vehicle_mode", said, armed=armed, mode=mode, mode_name=name))
+        if not armed:
+            out += self.on_input_hold(now, False, "the vehicle disarmed")  # ArduSub's disarm clears it
         if self.phase is Phase.ARMING:
             out += self._startup(self.startup.armed(self.flyable), now)
         if self.phase in FLYING and not self.flyable:

@@ -1,0 +1,94 @@
+"""A pilot who takes over, sets ArduSub's input hold and hands back: the service does not fly under the hold
+(ArduSub would add it to every command the service sends) until the pilot clears it, and then flies on.
+
+Real processes on a real router (`auv-npc router`, as BlueOS runs one): the SITL, the service, and a pilot's
+joystick through the ground station, written with pymavlink alone (system 255, as QGC's).
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from pymavlink import mavutil
+
+from auv_npc.harness.launch import CLI, Proc, free_udp_port, start
+from auv_npc.protocol.input_hold import INPUT_HOLD_DISABLED, INPUT_HOLD_SET
+from auv_npc.sitl.ardusub import INPUT_HOLD_BUTTON
+
+pytestmark = pytest.mark.integration
+HOLD = 1 << INPUT_HOLD_BUTTON
+
+
+class Pilot:
+    def __init__(self, port: int) -> None:
+        self.mav = mavutil.mavlink_connection(
+            f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
+        )
+        self.texts: list[str] = []
+
+    def sticks(self, seconds: float, x: int, buttons: int = 0) -> None:
+        """MANUAL_CONTROL at 10 Hz for `seconds` (at least one), as a joystick sends it; the texts kept."""
+        end = time.monotonic() + seconds
+        while True:
+            self.mav.mav.manual_control_send(1, x, 0, 500, 0, buttons)
+            self.listen(0.1)
+            if time.monotonic() >= end:
+                return
+
+    def listen(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.mav.mav.heartbeat_send(
+                mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0
+            )
+            msg = self.mav.recv_match(type="STATUSTEXT", blocking=True, timeout=0.05)
+            if msg is not None and msg.get_srcSystem() == 1 and msg.get_srcComponent() == 1:
+                self.texts.append(msg.text)
+
+
+def _events(service: Proc, name: str) -> int:
+    """How many `name` events the service has logged ("HH:MM:SS.mmm LEVEL name[ t=...]: ...")."""
+    return len(re.findall(rf"^\S+ +\w+ +{name}[: ]", service.text(), re.MULTILINE))
+
+
+def _until(service: Proc, pilot: Pilot, name: str, count: int, timeout: float) -> None:
+    end = time.monotonic() + timeout
+    while _events(service, name) < count:
+        assert time.monotonic() < end, f"no {name} #{count}: {service.text()[-3000:]}"
+        pilot.listen(0.2)
+
+
+def test_after_a_takeover_the_service_waits_out_the_pilots_input_hold_then_flies_on(tmp_path: Path) -> None:
+    vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
+    routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
+    router = subprocess.Popen([*CLI, "router", *routes])
+    rov = ["--profile", "bluerov2-heavy", "--delay", "0.5"]
+    sitl = start(["sitl", "--mavlink", f"udpout:127.0.0.1:{vehicle_port}", *rov], tmp_path / "sitl.log")
+    serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--arm", "--engage", "on-arm", *rov]
+    service = start([*serve, "--no-telemetry", "--out", str(tmp_path)], tmp_path / "s.log")
+    pilot = Pilot(gcs_port)
+    try:
+        _until(service, pilot, "guidance_engaged", 1, 120.0)
+        pilot.sticks(1.5, 600)  # the pilot takes over, half a stick ahead
+        pilot.sticks(0.0, 600, HOLD)  # and holds it
+        pilot.sticks(0.5, 0)  # then lets go and hands back
+        _until(service, pilot, "input_hold", 1, 10.0)
+        pilot.listen(6.0)  # his joystick quiet: another controller no longer blocks
+        assert _events(service, "other_controller_gone") >= 1, service.text()[-3000:]
+        assert _events(service, "guidance_engaged") == 1  # not under the hold
+        pilot.sticks(0.3, 0)
+        pilot.sticks(0.0, 0, HOLD)  # pressed again with the sticks at rest: cleared
+        _until(service, pilot, "input_hold_cleared", 1, 10.0)
+        _until(service, pilot, "guidance_engaged", 2, 20.0)  # and it flies on
+    finally:
+        for p in (service, sitl):
+            p.stop()
+        router.terminate()
+        router.wait(10)
+    assert INPUT_HOLD_SET in pilot.texts and INPUT_HOLD_DISABLED in pilot.texts, pilot.texts
+    log = service.text()
+    assert "the pilot's input hold is set" in log and "not engaging" in log
