@@ -72,7 +72,7 @@ class Consent:
             out += self._release(now, "the pilot's input hold is set")
         return out
 
-    def _blocking(self, now: float) -> str | None:
+    def blocking(self, now: float) -> str | None:
         """Another controller on the link, or the pilot's held input: either adds to what we send."""
         return self.peers.blocking(now) or (INPUT_HOLD if self.input_hold else None)
 
@@ -84,7 +84,7 @@ class Consent:
             self.phase,
             self.flyable,
             self._fresh(now),
-            self._blocking(now),
+            self.blocking(now),
             () if self.cfg.engage_on_arm else self.preflight_problems(now),  # on-arm: said, not waited for
             self._mode_names(),
         )

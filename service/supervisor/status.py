@@ -57,7 +57,8 @@ def situation(sup: Supervisor, now: float) -> str:
         return "started: " + (sup.why_not_engaging(now) or "engaging on the next state")
     what = "a resume (auv-npc resume)" if sup.cfg.engage_on_arm else "the operator's start (auv-npc engage)"
     because = f" (out of guidance: {sup.left_because})" if sup.left_because else ""
-    return f"waiting for {what}{because}"
+    blocked = sup.blocking(now)  # what would refuse the start now: another controller, an input hold
+    return f"waiting for {what}{because}" + (f"; not while {blocked}" if blocked else "")
 
 
 def status_record(

@@ -8,6 +8,7 @@ from auv_npc.protocol.input_hold import INPUT_HOLD_DISABLED, INPUT_HOLD_SET, inp
 from auv_npc.service.actions import Answer, SendNeutral
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import Phase
+from auv_npc.service.supervisor.status import situation
 from tests.service.supervisor.test_engagement import _ack, _command, _names, _standby, _started, _state, _sup
 
 
@@ -27,7 +28,12 @@ def test_a_hold_refuses_the_start_says_how_to_clear_it_and_its_clearing_lets_the
     assert _ack(actions).result == MAV_RESULT_DENIED and s.phase is Phase.STANDBY
     assert any("input hold" in a.message for a in actions if hasattr(a, "message"))
     assert s.on_state(0.35, _state(1.05))[0] is Answer.SILENT
+    assert situation(s, 0.36).endswith(
+        "; not while the pilot's input hold is set (ArduSub adds it to every "
+        "MANUAL_CONTROL, ours too): clear it (input_hold_set with the sticks at rest) or disarm"
+    )
     assert _names(s.on_input_hold(0.4, False)) == ["input_hold_cleared"]
+    assert situation(s, 0.41) == "waiting for the operator's start (auv-npc engage)"
     _started(s, 0.45)
     assert s.on_state(0.5, _state(1.3))[0] is Answer.FLY
 
