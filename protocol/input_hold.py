@@ -15,7 +15,7 @@ INPUT_HOLD_DISABLED = "#Input Hold Disabled"
 
 def input_hold_from_text(text: str) -> bool | None:
     """True: a hold is set; False: it was cleared; None: the text is not about the input hold."""
-    said = text.strip().rstrip("\x00")
+    said = text.rstrip("\x00").strip()
     if said == INPUT_HOLD_SET:
         return True
     if said == INPUT_HOLD_DISABLED:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
 from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON, gain_text
-from auv_npc.sitl.input_hold import NEUTRAL, InputHold, Sticks
+from auv_npc.sitl.input_hold import NEUTRAL, XYZ, InputHold
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, gain_bounds, stepped_gain
 from auv_npc.vehicles.thrust_chain import ThrustChain
 
@@ -66,7 +66,7 @@ class SubState:
     pilot_gain: float | None = None  # set by the joystick's gain buttons since boot; None: the boot gain
     buttons: int = 0  # the last MANUAL_CONTROL's buttons from the ground station (a press is an edge)
     hold: InputHold = field(default_factory=InputHold)  # the pilot's input hold (sitl/input_hold.py)
-    sticks: Sticks = NEUTRAL  # the last MANUAL_CONTROL's x, y, z as ArduSub flies them: the hold added
+    sticks: XYZ = NEUTRAL  # the last MANUAL_CONTROL's x, y, z as ArduSub flies them: the hold added
 
     @property
     def in_manual(self) -> bool:
@@ -77,7 +77,7 @@ class SubState:
         return int(self.params["SYSID_THISMAV"])
 
     def manual_control_gate(
-        self, t: float, source_system: int, target: int, buttons: int = 0, sticks: Sticks = NEUTRAL
+        self, t: float, source_system: int, target: int, buttons: int = 0, sticks: XYZ = NEUTRAL
     ) -> str | None:
         """None if the command is to act (with `self.sticks`), else the reason ArduSub would ignore it."""
         if target not in (0, self.sysid):
@@ -104,10 +104,13 @@ class SubState:
 
     def _press(self, t: float, buttons: int) -> None:
         """ArduSub's handle_jsbutton_press for each button down, in button order: a mode, arm and disarm on
-        every message the button is held in, as ArduSub runs them; a gain step only as it goes down, and
-        not with shift held."""
+        every message the button is held in, as ArduSub runs them; a gain step and the input hold only as
+        the button goes down."""
         pressed, self.buttons = buttons & ~self.buttons, buttons
-        shift = bool(buttons >> SHIFT_BUTTON & 1)
+        if buttons >> SHIFT_BUTTON & 1:
+            # ArduSub then runs each button's shift function, and none of those modelled here is one (the
+            # default map's shift column: trims, camera pan; none for 1-4, 6 and 8)
+            return
         for button in range(16):
             if not buttons >> button & 1:
                 continue
@@ -115,7 +118,7 @@ class SubState:
                 self.set_mode(MODE_BUTTONS[button])
             elif button in (DISARM_BUTTON, ARM_BUTTON):
                 self.arm(t, button == ARM_BUTTON)
-            elif button in GAIN_STEPS and pressed >> button & 1 and not shift:
+            elif button in GAIN_STEPS and pressed >> button & 1:
                 self.step_gain(GAIN_STEPS[button])
             elif button == INPUT_HOLD_BUTTON and pressed >> button & 1 and self.armed:
                 said = self.hold.press()
@@ -131,7 +134,7 @@ class SubState:
 
     def restart_joystick(self) -> None:
         """The autopilot restarted: the gain is the one it boots with again, and no input is held."""
-        self.pilot_gain, self.buttons, self.hold = None, 0, InputHold()
+        self.pilot_gain, self.buttons, self.hold, self.sticks = None, 0, InputHold(), NEUTRAL
 
     @property
     def gain(self) -> float:

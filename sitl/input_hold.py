@@ -14,29 +14,31 @@ from dataclasses import dataclass
 
 from auv_npc.protocol.input_hold import INPUT_HOLD_DISABLED, INPUT_HOLD_SET
 
-Sticks = tuple[int, int, int]  # MANUAL_CONTROL x, y, z (z: 0..1000, 500 neutral)
-NEUTRAL: Sticks = (0, 0, 500)
+XYZ = tuple[int, int, int]  # MANUAL_CONTROL x, y, z (z: 0..1000, 500 neutral)
+NEUTRAL: XYZ = (0, 0, 500)
 _DEAD = 50  # a stick this close to neutral is not held
 
 
 @dataclass
 class InputHold:
-    trims: Sticks = (0, 0, 0)  # x, y, z - 500
+    trims: XYZ = (0, 0, 0)  # x, y, z - 500
     engaged: bool = False
     reset: bool = True  # ArduSub's controls_reset_since_input_hold
-    last: Sticks = NEUTRAL  # the previous message's sticks (x_last, y_last, z_last)
+    # the previous message's sticks (x_last, y_last, z_last): ArduSub's statics start at 0, so a press in
+    # the first message after a boot holds z 500 below neutral
+    last: XYZ = (0, 0, 0)
 
     def press(self) -> str | None:
         """input_hold_set pressed, armed: the text ArduSub sends, if any."""
         x, y, z = self.last
-        self.trims = tuple(v if abs(v) > _DEAD else 0 for v in (x, y, z - 500))  # type: ignore[assignment]
+        self.trims = (_held(x), _held(y), _held(z - 500))
         was, self.engaged = self.engaged, any(self.trims)
         self.reset = not self.engaged
         if self.engaged:
             return INPUT_HOLD_SET
         return INPUT_HOLD_DISABLED if was else None
 
-    def sticks(self, x: int, y: int, z: int) -> Sticks:
+    def sticks(self, x: int, y: int, z: int) -> XYZ:
         """What ArduSub's channels are given for a message's sticks (before their 1100-1900 us limits)."""
         tx, ty, tz = self.trims
         if self.reset:
@@ -50,3 +52,7 @@ class InputHold:
     def clear(self) -> None:
         """clear_input_hold (a disarm): the trims go; ArduSub leaves its reset flag as it was."""
         self.trims, self.engaged = (0, 0, 0), False
+
+
+def _held(offset: int) -> int:
+    return offset if abs(offset) > _DEAD else 0

@@ -15,9 +15,12 @@ from auv_npc.service.supervisor.operator_commands import OperatorCommand
 from auv_npc.service.supervisor.phases import FLYING
 
 WAITING_EVERY_S = 30.0  # while waiting for the operator, said again this often
+# ArduSub says "#Input Hold Disabled" only when a hold was set: with that text lost, a press at rest says
+# nothing, and only a hold set and cleared again (or a disarm) tells the service
 INPUT_HOLD = (
     "the pilot's input hold is set (ArduSub adds it to every MANUAL_CONTROL, ours too): clear it "
-    "(input_hold_set with the sticks at rest) or disarm"
+    '(input_hold_set, sticks at rest; if no "#Input Hold Disabled" comes, set it and clear it again) '
+    "or disarm"
 )
 
 

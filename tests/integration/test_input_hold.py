@@ -73,8 +73,13 @@ def test_after_a_takeover_the_service_waits_out_the_pilots_input_hold_then_flies
     pilot = Pilot(gcs_port)
     try:
         _until(service, pilot, "guidance_engaged", 1, 120.0)
-        pilot.sticks(1.5, 600)  # the pilot takes over, half a stick ahead
-        pilot.sticks(0.0, 600, HOLD)  # and holds it
+        pilot.sticks(1.0, 600)  # the pilot takes over, half a stick ahead
+        end = time.monotonic() + 10.0
+        while _events(service, "guidance_released") < 1:  # the service yields to his joystick
+            assert time.monotonic() < end, service.text()[-3000:]
+            pilot.sticks(0.0, 600)
+        pilot.sticks(0.5, 600)  # past the service's neutral burst: the sticks ArduSub last got are his
+        pilot.sticks(0.0, 600, HOLD)  # and holds them
         pilot.sticks(0.5, 0)  # then lets go and hands back
         _until(service, pilot, "input_hold", 1, 10.0)
         pilot.listen(6.0)  # his joystick quiet: another controller no longer blocks

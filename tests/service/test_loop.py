@@ -352,6 +352,21 @@ def test_another_controllers_commands_on_the_link_keep_the_service_from_engaging
     assert ack.result != MAV_RESULT_ACCEPTED and bench.sup.phase is Phase.STANDBY
 
 
+def test_arduSubs_input_hold_texts_reach_the_supervisor_and_a_vehicle_restart_clears_the_hold(
+    bench: Bench,
+) -> None:
+    bench.standby()
+    bench.hear(Statustext(6, "#Input Hold Set"))
+    assert bench.sup.input_hold and bench.events.counts["input_hold"] == 1
+    bench.hear(Statustext(6, "#Input Hold Disabled"))
+    assert not bench.sup.input_hold and bench.events.counts["input_hold_cleared"] == 1
+    bench.hear(Statustext(6, "#Input Hold Set"))
+    bench.t = 1.0  # the vehicle's clock went back: it restarted, and ArduSub holds nothing after a boot
+    for _ in range(5):
+        bench.next_state()
+    assert not bench.sup.input_hold and bench.events.counts["input_hold_cleared"] == 2
+
+
 def test_a_failure_while_answering_is_an_event_and_neutral_and_the_loop_goes_on(
     bench: Bench, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -134,3 +134,19 @@ def test_with_shift_held_the_gain_buttons_do_not_step_the_gain() -> None:
     s.manual_control_gate(0.3, 255, 1, 0)
     s.manual_control_gate(0.4, 255, 1, dec)
     assert s.gain == 0.75 and s.events == ["#Gain is 75%"]
+
+
+def test_with_shift_held_no_button_modelled_here_acts_their_shift_functions_are_others() -> None:
+    from auv_npc.sitl.ardusub import ARM_BUTTON, DISARM_BUTTON, INPUT_HOLD_BUTTON, MODE_BUTTONS, SHIFT_BUTTON
+
+    s = SubState()
+    s.arm(0.0, True)
+    shift = 1 << SHIFT_BUTTON
+    s.manual_control_gate(0.1, 255, 1, 0, (800, 0, 500))
+    for k, button in enumerate((DISARM_BUTTON, INPUT_HOLD_BUTTON, *MODE_BUTTONS)):
+        s.manual_control_gate(0.2 + 0.1 * k, 255, 1, shift | 1 << button, (800, 0, 500))
+        s.manual_control_gate(0.25 + 0.1 * k, 255, 1, 0, (800, 0, 500))
+    assert s.armed and s.mode == MODE_MANUAL and not s.hold.engaged and s.events == ["Armed"]
+    s.arm(0.9, False)
+    s.manual_control_gate(1.0, 255, 1, shift | 1 << ARM_BUTTON)
+    assert not s.armed

@@ -21,6 +21,11 @@ def test_a_hold_keeps_the_previous_sticks_beyond_50_flies_them_alone_until_neutr
     assert h.press() is None  # nothing held, nothing to say
 
 
+def test_a_press_in_the_first_message_after_boot_holds_z_500_below_neutral_as_arduSub_does() -> None:
+    h = InputHold()
+    assert h.press() == INPUT_HOLD_SET and h.trims == (0, 0, -500)
+
+
 def test_the_button_sets_it_armed_only_on_the_press_and_a_disarm_or_a_reboot_clears_it() -> None:
     s = SubState()
     s.manual_control_gate(0.0, 255, 1, 0, (800, 0, 500))

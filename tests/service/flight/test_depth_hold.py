@@ -8,6 +8,7 @@ import math
 import pytest
 
 from auv_npc.service.flight.depth_hold import DepthHold
+from auv_npc.service.flight.pilot_gain import depth_reach
 from auv_npc.service.mission import DepthSample
 from auv_npc.service.mission.depth import build_depth
 from auv_npc.sitl.heave import HeaveParams, heave_state, rk4_heave
@@ -73,7 +74,11 @@ def _climb_lag(gain: float) -> float:
 
 
 def test_at_a_quarter_pilot_gain_the_climb_lags_the_plan_as_the_gain_event_says() -> None:
-    # the pilot_gain event warns of it below the 15.2 N a 0.2 m/s climb needs (9.6 N at 25 %, 46 N at 50 %)
     half, quarter = _climb_lag(0.5), _climb_lag(0.25)
     assert half < 0.01, half
     assert quarter > 10 * half, (quarter, half)
+    profile = load_profile("bluerov2-heavy")
+    for gain, warned in ((0.5, False), (0.25, True)):  # the event's test: 15.2 N to climb at 0.2 m/s
+        chain = dataclasses.replace(profile.thrust_chain(), pilot_gain=gain)
+        climb, dive = -chain.wrench((0, 0, 1000, 0))[3], chain.wrench((0, 0, 0, 0))[3]
+        assert bool(depth_reach(profile, climb, dive)) is warned

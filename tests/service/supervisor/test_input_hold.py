@@ -6,6 +6,7 @@ from __future__ import annotations
 from auv_npc.protocol.ids import MAV_RESULT_DENIED
 from auv_npc.protocol.input_hold import INPUT_HOLD_DISABLED, INPUT_HOLD_SET, input_hold_from_text
 from auv_npc.service.actions import Answer, SendNeutral
+from auv_npc.service.supervisor.consent import INPUT_HOLD
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import Phase
 from auv_npc.service.supervisor.status import situation
@@ -22,16 +23,13 @@ def test_a_hold_refuses_the_start_says_how_to_clear_it_and_its_clearing_lets_the
     s = _sup()
     _standby(s)
     said = s.on_input_hold(0.25, True)
-    assert _names(said) == ["input_hold"] and "clear it" in said[0].message
+    assert _names(said) == ["input_hold"] and "set it and clear it again) or disarm" in said[0].message
     assert s.on_input_hold(0.26, True) == []  # said again by the vehicle: nothing new
     actions = s.on_operator(0.3, _command(Intent.START))
     assert _ack(actions).result == MAV_RESULT_DENIED and s.phase is Phase.STANDBY
     assert any("input hold" in a.message for a in actions if hasattr(a, "message"))
     assert s.on_state(0.35, _state(1.05))[0] is Answer.SILENT
-    assert situation(s, 0.36).endswith(
-        "; not while the pilot's input hold is set (ArduSub adds it to every "
-        "MANUAL_CONTROL, ours too): clear it (input_hold_set with the sticks at rest) or disarm"
-    )
+    assert situation(s, 0.36).endswith("; not while " + INPUT_HOLD)
     assert _names(s.on_input_hold(0.4, False)) == ["input_hold_cleared"]
     assert situation(s, 0.41) == "waiting for the operator's start (auv-npc engage)"
     _started(s, 0.45)
