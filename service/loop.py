@@ -157,7 +157,7 @@ class ServiceLoop(Dispatch):
             )
             self.execute(self.mission.progress(flight.output.t, state.t), now)
             saturation = self.pilot.config.saturation
-            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation), now)
+            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation, flight.off_path), now)
         if self.telemetry is not None and answer is not Answer.SILENT:
             self.telemetry.publish_step(state, intake.eta, flight, self.link_summary())
 

@@ -49,6 +49,14 @@ class Flight:
     heave: float = 0.0  # N down, the depth hold's command
     depth_ref: float | None = None  # m, where the depth hold aims now
 
+    @property
+    def off_path(self) -> float:
+        """m from the position the controller acted on to its reference's (0 if it did not run)."""
+        if self.output is None:
+            return 0.0
+        (x, y, _), (x_ref, y_ref, _) = self.output.xi[:3], self.output.reference.eta
+        return math.hypot(x - x_ref, y - y_ref)
+
 
 def controller_config(
     preset_name: str, profile: VehicleProfile, delay: float, period: float = CONTROL_PERIOD_S

@@ -63,6 +63,7 @@ class FlightRules:
     def _engagement(self, now: float, intake: Intake, out: list[Action]) -> Answer:
         if self.phase is Phase.HELD:
             self._go("fresh", now)
+            self.track.restart()  # the controller starts afresh: a rejoin of its own
             out += [
                 emit("info", "state_fresh", "fresh state again", intake.t),
                 RestartController("fresh state"),
@@ -88,8 +89,10 @@ class FlightRules:
             message = f"engagement {self.engagements} at mission time {mission_t:.2f} s"
             told = SendStatustext(SEVERITY_INFO, f"guidance engaged at mission t {mission_t:.1f} s")
             out += [Engage(), emit("info", "guidance_engaged", message, intake.t), told]
+            self.track.restart()
         elif self.phase is Phase.ENGAGED and intake.verdict in RESTARTS:
             name = f"state_{intake.verdict.value}"
+            self.track.restart()
             out += [
                 RestartController(intake.verdict.value),
                 emit("warn", name, "controller re-initialised", intake.t),
@@ -123,12 +126,27 @@ class FlightRules:
         out += [emit("warn", "guidance_released", message), SendStatustext(SEVERITY_WARNING, reason)]
         return out + self._waiting(now, auto_start=not by_operator)
 
-    def on_commanded(self, now: float, t: float, wrench: Wrench, saturation: Wrench | None) -> list[Action]:
-        """A command the controller flew: does the vehicle answer as its profile says (no chatter)?"""
-        if self.response is None or self.mismatch is not None or self.phase not in FLYING:
+    def on_commanded(
+        self, now: float, t: float, wrench: Wrench, saturation: Wrench | None, off_path: float = 0.0
+    ) -> list[Action]:
+        """A command the controller flew, `off_path` m from its reference: is the vehicle following (no
+        chatter, as its profile says; not off its path for long)?"""
+        if self.phase not in FLYING:
+            return []
+        lost = self.track.observe(t, off_path)
+        if lost is not None:
+            return self._off_path(now, t, lost)
+        if self.response is None or self.mismatch is not None:
             return []
         mismatch = self.response.commanded(t, wrench, saturation)
         return self._abort(now, mismatch, t) if mismatch is not None else []
+
+    def _off_path(self, now: float, t: float, reason: str) -> list[Action]:
+        """Off its path: as a divergence, that engagement is over, never re-tried by itself."""
+        self.off_path_at = t
+        if self.cfg.engage_on_arm:
+            return self._finish("abort", now, EXIT_ABORTED, f"{reason}; the run ends", "off_path", t)
+        return [emit("error", "off_path", reason, t), *self._release(now, "off its path: stopped")]
 
     def _response(self, intake: Intake) -> str | None:
         """The vehicle against its profile's envelope (service/supervisor/response_check.py), while flying."""

@@ -30,6 +30,7 @@ from auv_npc.service.supervisor.rate import RateMonitor
 from auv_npc.service.supervisor.response_check import ResponseCheck
 from auv_npc.service.supervisor.startup import RETRY_S, Startup, StartupStep
 from auv_npc.service.supervisor.timers import Timers
+from auv_npc.service.supervisor.track_watch import TrackWatch
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,8 @@ class Supervisor(FlightRules, Consent, Timers):
         self.divergences: list[float | None] = []  # vehicle times the controller diverged at
         self.mismatch: str | None = None  # the vehicle is not the profile's: why
         self.tilted_states = 0  # flown states in a row beyond --max-tilt-deg
+        self.track = TrackWatch()  # the vehicle off its path (track_watch.py)
+        self.off_path_at: float | None = None  # vehicle time it was last found off its path
         self._blocked: tuple[str, tuple[int, int]] | None = None  # the other controller last said
         self.input_hold = False  # ArduSub said the pilot's input hold is set (consent.py)
         self._next_waiting = 0.0
@@ -119,9 +122,12 @@ class Supervisor(FlightRules, Consent, Timers):
         the exit code."""
         self.flying_when_stopped = self.phase in FLYING or self.neutrals.burst_left > 0
         self._go(event, now)
-        if code == EXIT_OK and (self.divergences or self.mismatch):
-            code = EXIT_ABORTED  # the exit code tells a run that diverged, whatever ended it
-            reason += f" (the controller diverged {len(self.divergences)} time(s))"
+        if code == EXIT_OK and (self.divergences or self.mismatch or self.off_path_at is not None):
+            code = EXIT_ABORTED  # the exit code tells a run that diverged or went off its path
+            if self.divergences:
+                reason += f" (the controller diverged {len(self.divergences)} time(s))"
+            if self.off_path_at is not None:
+                reason += f" (off its path at vehicle time {self.off_path_at:.1f} s)"
         self.exit_code, self.stop_reason = code, reason
         complete = name == "mission_complete" and not code
         text = told or ("mission complete" if complete else f"stopped: {reason}")

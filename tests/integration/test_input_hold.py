@@ -7,6 +7,7 @@ joystick through the ground station, written with pymavlink alone (system 255, a
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import time
@@ -97,3 +98,41 @@ def test_after_a_takeover_the_service_waits_out_the_pilots_input_hold_then_flies
     assert INPUT_HOLD_SET in pilot.texts and INPUT_HOLD_DISABLED in pilot.texts, pilot.texts
     log = service.text()
     assert "the pilot's input hold is set" in log and "not engaging" in log
+
+
+def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_and_ends_the_run(
+    tmp_path: Path,
+) -> None:
+    """The texts came before the service: it cannot know. ArduSub adds a full stick ahead to all it sends,
+    so the controller can never push back; the track watch ends the run, exit 3, not 'mission flown'."""
+    vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
+    routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
+    router = subprocess.Popen([*CLI, "router", *routes])
+    rov = ["--profile", "bluerov2-heavy", "--delay", "0.5"]
+    sitl_args = ["sitl", "--mavlink", f"udpout:127.0.0.1:{vehicle_port}", "--clock", "lockstep", *rov]
+    sitl = start(
+        [*sitl_args, "--duration", "1500", "--depth", "2", "--out", str(tmp_path)], tmp_path / "sitl.log"
+    )
+    pilot, service = Pilot(gcs_port), None
+    try:
+        pilot.listen(0.0)
+        end = time.monotonic() + 30.0
+        while not pilot.texts and time.monotonic() < end:  # the vehicle there, armed by his button 6
+            pilot.sticks(0.3, 0, 1 << 6)
+        pilot.sticks(0.3, 1000)
+        pilot.sticks(0.0, 1000, HOLD)
+        pilot.sticks(0.3, 0)  # let go: ArduSub flies full ahead on neutral sticks
+        assert INPUT_HOLD_SET in pilot.texts, pilot.texts
+        serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--engage", "on-arm", *rov]
+        argv = [*serve, "--mission", "lawnmower", "--no-telemetry", "--out", str(tmp_path)]
+        service = start(argv, tmp_path / "s.log")
+        assert service.wait(120) == 3, service.text()[-3000:]
+    finally:
+        for p in (service, sitl):
+            if p is not None:
+                p.stop()
+        router.terminate()
+        router.wait(10)
+    metrics = json.loads((tmp_path / "latest" / "metrics.json").read_text())
+    assert "off its path, beyond 5 m for 10 s" in metrics["stop_reason"], metrics["stop_reason"]
+    assert metrics["events"]["off_path"] == 1 and metrics["exit_code"] == 3

@@ -1,0 +1,83 @@
+"""A vehicle that does not follow its commands is not flown on to "mission flown to its end"."""
+
+from __future__ import annotations
+
+import math
+
+from auv_npc.service.actions import Answer, Finish, SendNeutral
+from auv_npc.service.supervisor.operator_commands import Intent
+from auv_npc.service.supervisor.phases import EXIT_ABORTED, Phase
+from auv_npc.service.supervisor.track_watch import FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
+from tests.service.supervisor.test_engagement import _command, _names, _standby, _started, _state, _sup
+
+STILL = (0.0, 0.0, 0.0)
+
+
+def test_only_an_error_beyond_the_limit_for_the_whole_time_after_the_rejoins_minute_is_a_verdict() -> None:
+    w = TrackWatch()
+    assert w.observe(0.0, 50.0) is None  # this engagement's first command: its rejoin's minute begins
+    assert w.observe(GRACE_S - 1.0, 50.0) is None
+    g = GRACE_S
+    assert w.observe(g, OFF_PATH_M + 1.0) is None
+    assert w.observe(g + FOR_S - 0.1, 20.0) is None
+    assert w.observe(g + FOR_S - 0.05, OFF_PATH_M) is None  # back within it: counted afresh
+    assert w.observe(g + FOR_S, math.nan) is None
+    assert w.observe(g + FOR_S + 1.0, 6.0) is None
+    said = w.observe(g + 2 * FOR_S + 1.0, 6.0)
+    assert said is not None and "6.0 m off its path, beyond 5 m for 10 s" in said and "input hold" in said
+    w.restart()
+    assert w.observe(g + 2 * FOR_S + 2.0, 6.0) is None and w.observe(g + 3 * FOR_S + 3.0, 6.0) is None
+
+
+def _flying(on_arm: bool):
+    s = _sup(on_arm=on_arm)
+    if on_arm:
+        s.on_heartbeat(0.0, True, 19, 12)
+        s.on_param(0.1, "SYSID_MYGCS", 255.0)
+    else:
+        _standby(s)
+        _started(s)
+    assert s.on_state(0.35, _state(1.05))[0] is Answer.FLY
+    return s
+
+
+def _beyond(s, start: float, seconds: float, error: float = 8.0) -> list:
+    """Commands flown `error` m off the reference for `seconds` of vehicle time from `start`: the last
+    answer (empty while nothing is decided)."""
+    actions: list = []
+    for k in range(round(seconds / 0.05) + 1):
+        t = start + 0.05 * k
+        actions = s.on_commanded(t, t, STILL, None, error)
+        if actions:
+            break
+    return actions
+
+
+def test_off_its_path_the_engagement_ends_and_with_on_arm_the_run_ends_with_exit_3() -> None:
+    for on_arm in (False, True):
+        s = _flying(on_arm)
+        assert _beyond(s, 1.1, GRACE_S - 0.1) == []  # the rejoin's minute: not watched
+        actions = _beyond(s, 1.1 + GRACE_S, FOR_S + 0.1)
+        assert "off_path" in _names(actions), actions
+        if on_arm:
+            assert s.phase is Phase.DONE and s.exit_code == EXIT_ABORTED
+            assert any(isinstance(a, Finish) for a in actions)
+        else:
+            assert s.phase is Phase.STANDBY and "guidance_released" in _names(actions)
+            now = 1.2 + GRACE_S + FOR_S
+            later = [a for k in range(40) for a in s.tick(now + 0.05 * k)]
+            assert sum(isinstance(a, SendNeutral) for a in later) == 5  # the burst, then nothing
+            s.on_stop(now + 5.0, "SIGTERM")
+            assert s.exit_code == EXIT_ABORTED and "off its path at vehicle time" in s.stop_reason
+
+
+def test_the_watch_counts_from_each_engagement() -> None:
+    s = _flying(False)
+    assert _beyond(s, 1.1, GRACE_S + 5.0) == []  # 5 s beyond after the minute
+    now = 7.0 + GRACE_S
+    s.on_operator(now, _command(Intent.STOP))
+    s.on_state(now + 0.05, _state(now))  # fresh state in standby
+    _started(s, now + 0.1)
+    assert s.on_state(now + 0.15, _state(now + 0.1))[0] is Answer.FLY
+    assert _beyond(s, now + 0.2, GRACE_S + 6.0) == []  # 6 s beyond after this engagement's minute
+    assert s.phase is Phase.ENGAGED
