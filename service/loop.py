@@ -156,8 +156,8 @@ class ServiceLoop(Dispatch):
                 flight.depth_ref,
             )
             self.execute(self.mission.progress(flight.output.t, state.t), now)
-            saturation = self.pilot.config.saturation
-            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation, flight.off_path), now)
+            off, saturation = self.pilot.off_path(flight), self.pilot.config.saturation
+            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation, off), now)
         if self.telemetry is not None and answer is not Answer.SILENT:
             self.telemetry.publish_step(state, intake.eta, flight, self.link_summary())
 

@@ -203,6 +203,7 @@ def metrics(config: ServiceConfig, loop: ServiceLoop, cpu_end_s: float | None = 
     out["controller_divergences"] = len(sup.divergences)
     out["diverged_at_vehicle_s"] = sup.divergences
     out["profile_mismatch"] = sup.mismatch
+    out["off_path_at_vehicle_s"] = sup.off_path_at  # track_watch.py: not following its mission
     if sup.divergences:
         out["diverged"] = True  # the controller's own word, whatever the trace's errors say
     lat = stats.latency_us

@@ -49,14 +49,6 @@ class Flight:
     heave: float = 0.0  # N down, the depth hold's command
     depth_ref: float | None = None  # m, where the depth hold aims now
 
-    @property
-    def off_path(self) -> float:
-        """m from the position the controller acted on to its reference's (0 if it did not run)."""
-        if self.output is None:
-            return 0.0
-        (x, y, _), (x_ref, y_ref, _) = self.output.xi[:3], self.output.reference.eta
-        return math.hypot(x - x_ref, y - y_ref)
-
 
 def controller_config(
     preset_name: str, profile: VehicleProfile, delay: float, period: float = CONTROL_PERIOD_S
@@ -126,6 +118,15 @@ class Pilot:
         return DepthHold(
             self.profile.heave_model(), self.profile.thrusters.z, self.config.delay, self.config.ts
         )
+
+    def off_path(self, flight: Flight) -> float:
+        """m from where the mission's reference says the vehicle should be now, as the metrics score it
+        (eta_d(t - error_lag), the rejoin left out), to the position the controller acted on; 0 if it did
+        not run."""
+        if flight.output is None or flight.mission_time is None or self.reference is None:
+            return 0.0
+        x_ref, y_ref, _ = self.reference.sample(flight.mission_time - self.config.error_lag).eta
+        return math.hypot(flight.output.xi[0] - x_ref, flight.output.xi[1] - y_ref)
 
     def replica(self) -> Pilot:
         """A pilot on the same configuration, vehicle and path, with a controller and depth hold of its own:

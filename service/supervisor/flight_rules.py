@@ -63,7 +63,6 @@ class FlightRules:
     def _engagement(self, now: float, intake: Intake, out: list[Action]) -> Answer:
         if self.phase is Phase.HELD:
             self._go("fresh", now)
-            self.track.restart()  # the controller starts afresh: a rejoin of its own
             out += [
                 emit("info", "state_fresh", "fresh state again", intake.t),
                 RestartController("fresh state"),
@@ -92,7 +91,6 @@ class FlightRules:
             self.track.restart()
         elif self.phase is Phase.ENGAGED and intake.verdict in RESTARTS:
             name = f"state_{intake.verdict.value}"
-            self.track.restart()
             out += [
                 RestartController(intake.verdict.value),
                 emit("warn", name, "controller re-initialised", intake.t),

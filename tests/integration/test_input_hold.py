@@ -134,5 +134,5 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
         router.terminate()
         router.wait(10)
     metrics = json.loads((tmp_path / "latest" / "metrics.json").read_text())
-    assert "off its path, beyond 5 m for 10 s" in metrics["stop_reason"], metrics["stop_reason"]
+    assert "off its path and not closing" in metrics["stop_reason"], metrics["stop_reason"]
     assert metrics["events"]["off_path"] == 1 and metrics["exit_code"] == 3

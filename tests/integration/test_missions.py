@@ -116,6 +116,19 @@ def test_after_a_takeover_the_mission_resumes_on_the_path_and_ends_where_it_woul
     assert np.hypot(*(end[:2] - plain_end[:2])) < 0.05  # and where it would have
 
 
+def test_a_long_takeover_is_caught_up_on_not_taken_for_a_vehicle_off_its_path(tmp_path: Path) -> None:
+    """150 s of takeover on the 0.3 m/s lawnmower: 45 m behind its mission when the pilot hands back, and
+    closing at what the Heavy has to spare, which the track watch (service/supervisor/track_watch.py) tells
+    from a vehicle that does not follow."""
+    metrics, _ = _lockstep(
+        tmp_path,
+        [*ROV, "--start", "0", "0", "0", "--takeover", "200", "150"],
+        [*ROV, "--mission", "lawnmower"],
+    )
+    assert metrics["stop_reason"].startswith("mission flown to its end") and metrics["exit_code"] == 0
+    assert metrics["off_path_at_vehicle_s"] is None and len(metrics["engagements"]) == 2
+
+
 def test_a_gain_the_pilot_pressed_down_in_a_takeover_is_followed_after_it(tmp_path: Path) -> None:
     """The pilot takes over and presses gain_dec twice (100 % to 50 %, as ArduSub's joystick steps it), then
     hands back: the service computes its sticks for the gain the vehicle says, not the profile's."""

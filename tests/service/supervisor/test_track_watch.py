@@ -3,17 +3,22 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
+from auv_npc.protocol.messages import ManualControl
 from auv_npc.service.actions import Answer, Finish, SendNeutral
+from auv_npc.service.flight.pilot import Flight, Pilot, controller_config
+from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import EXIT_ABORTED, Phase
-from auv_npc.service.supervisor.track_watch import FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
+from auv_npc.service.supervisor.track_watch import CLOSING_M, FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
+from auv_npc.vehicles.profile import load_profile
 from tests.service.supervisor.test_engagement import _command, _names, _standby, _started, _state, _sup
 
 STILL = (0.0, 0.0, 0.0)
 
 
-def test_only_an_error_beyond_the_limit_for_the_whole_time_after_the_rejoins_minute_is_a_verdict() -> None:
+def test_only_a_distance_beyond_the_limit_and_not_closing_after_the_rejoins_minute_is_a_verdict() -> None:
     w = TrackWatch()
     assert w.observe(0.0, 50.0) is None  # this engagement's first command: its rejoin's minute begins
     assert w.observe(GRACE_S - 1.0, 50.0) is None
@@ -24,9 +29,40 @@ def test_only_an_error_beyond_the_limit_for_the_whole_time_after_the_rejoins_min
     assert w.observe(g + FOR_S, math.nan) is None
     assert w.observe(g + FOR_S + 1.0, 6.0) is None
     said = w.observe(g + 2 * FOR_S + 1.0, 6.0)
-    assert said is not None and "6.0 m off its path, beyond 5 m for 10 s" in said and "input hold" in said
+    assert said is not None and "6.0 m off its path and not closing (6.0 m 10 s before)" in said
+    assert "input hold" in said
     w.restart()
     assert w.observe(g + 2 * FOR_S + 2.0, 6.0) is None and w.observe(g + 3 * FOR_S + 3.0, 6.0) is None
+
+
+def test_a_vehicle_catching_up_on_its_path_is_following_it() -> None:
+    w = TrackWatch()
+    w.observe(0.0, 40.0)
+    for k in range(round(100.0 / 0.05)):  # 40 m behind, closing at the Heavy's 0.43 m/s to spare
+        t = GRACE_S + 0.05 * k
+        assert w.observe(t, max(40.0 - 0.43 * (t - GRACE_S), 0.0)) is None
+    said, start = None, 200.0
+    for k in range(round(FOR_S / 0.05) + 1):  # then closing by half of CLOSING_M in FOR_S: not following
+        t = start + 0.05 * k
+        said = w.observe(t, 30.0 - 0.5 * CLOSING_M * (t - start) / FOR_S)
+        assert (said is None) is (k < round(FOR_S / 0.05))
+    assert said is not None and "not closing" in said
+
+
+def test_the_distance_is_from_where_the_mission_says_the_vehicle_should_be_now_whatever_the_delay() -> None:
+    infante = load_profile("infante")
+    pilot = Pilot(controller_config("default", infante, 4.0), MissionSpec("paper-circle"), infante, 1)
+    assert pilot.reference is not None
+    here = pilot.reference.sample(100.0).eta
+    where_d_ago = pilot.reference.sample(96.0).eta  # where a 4 s horizon's reference is not
+
+    def flight(at: tuple[float, float, float]) -> Flight:
+        output = SimpleNamespace(xi=(*at, 0.0, 0.0, 0.0))
+        return Flight(STILL, ManualControl(1, 0, 0, 500, 0), output, 100.0)  # type: ignore[arg-type]
+
+    assert pilot.off_path(flight(here)) < 1e-9  # on its path at d = 4 s: nothing off
+    assert pilot.off_path(flight(where_d_ago)) > 1.0
+    assert pilot.off_path(Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, 100.0)) == 0.0
 
 
 def _flying(on_arm: bool):
@@ -41,13 +77,13 @@ def _flying(on_arm: bool):
     return s
 
 
-def _beyond(s, start: float, seconds: float, error: float = 8.0) -> list:
-    """Commands flown `error` m off the reference for `seconds` of vehicle time from `start`: the last
-    answer (empty while nothing is decided)."""
+def _beyond(s, start: float, seconds: float, distance: float = 8.0) -> list:
+    """Commands flown `distance` m off for `seconds` of vehicle time from `start`: the last answer (empty
+    while nothing is decided)."""
     actions: list = []
     for k in range(round(seconds / 0.05) + 1):
         t = start + 0.05 * k
-        actions = s.on_commanded(t, t, STILL, None, error)
+        actions = s.on_commanded(t, t, STILL, None, distance)
         if actions:
             break
     return actions
