@@ -18,7 +18,7 @@ class Phase(Enum):
 
 
 EXIT_OK = 0
-EXIT_ABORTED = 3  # the vehicle is not the profile's, or the controller diverged: the run did not go well
+EXIT_ABORTED = 3  # not the profile's vehicle, a divergence, off its path: the run did not go well
 
 RUNNING = frozenset({Phase.STANDBY, Phase.READY, Phase.ENGAGED, Phase.HELD})
 FLYING = frozenset({Phase.ENGAGED, Phase.HELD})
@@ -46,12 +46,12 @@ TRANSITIONS: tuple[tuple[Phase | None, str, Phase, str], ...] = (
     (Phase.READY, "release", Phase.STANDBY, "the operator's stop before engaging"),
     (Phase.READY, "engage", Phase.ENGAGED, "armed in a flight mode, fresh state: the controller starts"),
     (Phase.ENGAGED, "disengage", Phase.READY, "--engage on-arm, disarmed or another mode: burst, silence"),
-    (Phase.ENGAGED, "release", Phase.STANDBY, "a stop, a takeover, a divergence, another controller: burst"),
+    (Phase.ENGAGED, "release", Phase.STANDBY, "stop, takeover, divergence, off path, other controller, hold"),
     (Phase.ENGAGED, "stale", Phase.HELD, "no fresh state: neutral every period, controller restarted"),
     (Phase.HELD, "fresh", Phase.ENGAGED, "fresh state again: the same mission, a fresh rejoin"),
     (Phase.HELD, "disengage", Phase.READY, "--engage on-arm, disarmed or another mode while held"),
-    (Phase.HELD, "release", Phase.STANDBY, "a stop, a takeover or another controller while held"),
+    (Phase.HELD, "release", Phase.STANDBY, "a stop, a takeover, another controller or a hold while held"),
     (None, "duration", Phase.DONE, "exit 0: --duration of vehicle time reached"),
     (None, "stop", Phase.DONE, "exit 0: a signal or the caller asked to stop"),
-    (None, "abort", Phase.DONE, "exit 3: the vehicle is not the profile's, or diverged with --engage on-arm"),
+    (None, "abort", Phase.DONE, "exit 3: not the profile's vehicle, or diverged or off its path with on-arm"),
 )
