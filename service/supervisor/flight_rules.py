@@ -127,8 +127,8 @@ class FlightRules:
     def on_commanded(
         self, now: float, t: float, wrench: Wrench, saturation: Wrench | None, off_path: float = 0.0
     ) -> list[Action]:
-        """A command the controller flew, `off_path` m from its reference: is the vehicle following (no
-        chatter, as its profile says; not off its path for long)?"""
+        """A command the controller flew, the vehicle `off_path` m from where its mission says it should be:
+        is it following (no chatter, as its profile says; not off its path and not closing)?"""
         if self.phase not in FLYING:
             return []
         lost = self.track.observe(t, off_path)
@@ -143,7 +143,8 @@ class FlightRules:
         """Off its path: as a divergence, that engagement is over, never re-tried by itself."""
         self.off_path_at = t
         if self.cfg.engage_on_arm:
-            return self._finish("abort", now, EXIT_ABORTED, f"{reason}; the run ends", "off_path", t)
+            told = "off its path: stopped"
+            return self._finish("abort", now, EXIT_ABORTED, f"{reason}; the run ends", "off_path", t, told)
         return [emit("error", "off_path", reason, t), *self._release(now, "off its path: stopped")]
 
     def _response(self, intake: Intake) -> str | None:
