@@ -26,7 +26,7 @@ class DepthGains:
     bandwidth: float = 0.5  # rad/s, natural frequency of the predicted depth error
     damping_ratio: float = 1.0
     weight_time: float = 6.0  # s: how fast the net-weight estimate follows a standing depth error
-    weight_band: float = 0.5  # m: it learns only this near the depth aimed at
+    weight_band: float = 0.5  # m: a larger error is learnt from as this large (far off, it is more the dive)
     settled_rate: float = 0.03  # m/s: and only with the heave rate this close to the reference's
 
 
@@ -66,10 +66,14 @@ class DepthHold:
             raise ValueError(f"non-finite depth state: t={t}, z={z}, w={w}")
         g = self.gains
         error, settled = z - ref_now.z, abs(w - ref_now.z_dot) < g.settled_rate
-        if self._last_t is not None and t > self._last_t and abs(error) < g.weight_band and settled:
-            # the weight the loop carries shows as a standing error near the aim with the vehicle settled
-            # there (while it moves towards it, an error is the dive, not the weight): learn it
-            self.weight += error * self.model.inertia / g.weight_time**2 * (t - self._last_t)
+        if self._last_t is not None and t > self._last_t and settled:
+            # the weight the loop carries shows as a standing error with the vehicle settled (while it moves
+            # towards the aim, an error is the dive, not the weight): learn it. Far off, at the band's rate:
+            # learning only within the band left a vehicle 8 N heavier than its profile 0.82 m off for good,
+            # the PD's stiffness (inertia x bandwidth^2) holding it there. No more than the thrust carries.
+            learnt = min(max(error, -g.weight_band), g.weight_band)
+            self.weight += learnt * self.model.inertia / g.weight_time**2 * (t - self._last_t)
+            self.weight = min(max(self.weight, -self.z_limit), self.z_limit)
         self._last_t = t
         zp, wp = self.predict(z, w)
         m = self.model

@@ -37,13 +37,25 @@ def _fly(weight_truth: float, target: float, seconds: float, start: float = 5.0)
     return depths
 
 
-@pytest.mark.parametrize("weight", [0.982, 3.0, -2.0])  # the profile's, heavier, buoyant
-def test_it_goes_to_the_depth_and_holds_it_whatever_the_vehicle_weighs(weight: float) -> None:
-    depths = _fly(weight, 2.0, 120.0)
+# the profile's, heavier, buoyant; and 8 N off the profile's either way (a payload, a float), whose PD error
+# (0.82 m) lay beyond the band the weight was once learnt in only, and stayed there
+@pytest.mark.parametrize("weight", [0.982, 3.0, -2.0, 0.982 + 8.0, 0.982 - 8.0])
+@pytest.mark.parametrize("start", [5.0, 0.0])  # from below the aim, and from the surface
+def test_it_goes_to_the_depth_and_holds_it_whatever_the_vehicle_weighs(weight: float, start: float) -> None:
+    depths = _fly(weight, 2.0, 120.0, start)
     settled = depths[round(60 / PERIOD) :]
     rms = math.sqrt(sum((d - 2.0) ** 2 for d in settled) / len(settled))
     assert rms < 0.05, rms
     assert max(depths) < 5.5  # no plunge on the way
+
+
+def test_a_weight_beyond_the_thrust_is_not_learnt_beyond_the_thrust() -> None:
+    profile = load_profile("bluerov2-heavy")
+    hold = DepthHold(profile.heave_model(), profile.thrusters.z, DELAY, PERIOD)
+    aim = DepthSample(2.0, 0.0, 0.0)
+    for k in range(round(3600 / PERIOD)):  # an hour resting on the bottom 8 m below the aim
+        force = hold.command(k * PERIOD, 10.0, 0.0, aim, aim)
+    assert hold.weight == profile.thrusters.z and force == -profile.thrusters.z  # all it has, up
 
 
 def test_a_non_finite_depth_is_refused() -> None:
