@@ -12,7 +12,14 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 
-from auv_npc.protocol.ids import MODE_ALT_HOLD, MODE_MANUAL, MODE_STABILIZE
+from auv_npc.protocol.ids import (
+    MAV_SEVERITY_CRITICAL,
+    MAV_SEVERITY_INFO,
+    MAV_SEVERITY_WARNING,
+    MODE_ALT_HOLD,
+    MODE_MANUAL,
+    MODE_STABILIZE,
+)
 from auv_npc.protocol.pilot_gain import GAIN_DEC_BUTTON, GAIN_INC_BUTTON, gain_text
 from auv_npc.sitl.input_hold import NEUTRAL, XYZ, InputHold
 from auv_npc.vehicles.ardusub_mixer import JOYSTICK_DEFAULTS, boot_gain, gain_bounds, stepped_gain
@@ -21,6 +28,7 @@ from auv_npc.vehicles.thrust_chain import ThrustChain
 MODES = frozenset({MODE_STABILIZE, MODE_ALT_HOLD, MODE_MANUAL})  # the modes this vehicle has
 
 FS_PILOT_DISABLED, FS_PILOT_WARN, FS_PILOT_DISARM = 0, 1, 2
+LOST_MANUAL_CONTROL = "Lost manual control"  # ArduSub/failsafe.cpp, failsafe_pilot_input_check
 
 # ArduSub's default joystick map (ArduSub/joystick.cpp, default_js_buttons; BTNn_FUNCTION is not modelled):
 # the functions a pilot's buttons have that the service sees, the input hold among them. While the shift
@@ -167,7 +175,7 @@ class SubState:
             return False
         self.failsafe = True
         self.failsafes += 1
-        self.events.append("Lost manual control")
+        self.events.append(LOST_MANUAL_CONTROL)
         if action == FS_PILOT_DISARM:
             self.arm(t, False)
         return True
@@ -189,3 +197,11 @@ class SubState:
             return False
         self.params[name] = float(round(value)) if name in INTEGER_PARAMS else float(value)
         return True
+
+
+def text_severity(text: str) -> int:
+    """The severity a text of the vehicle's goes at: ArduSub sends its pilot-input failsafe at CRITICAL and
+    its joystick's feedback ("#Gain: 50%", "#Input Hold Set") at INFO; the SITL's own texts go at WARNING."""
+    if text == LOST_MANUAL_CONTROL:
+        return MAV_SEVERITY_CRITICAL
+    return MAV_SEVERITY_INFO if text.startswith("#") else MAV_SEVERITY_WARNING

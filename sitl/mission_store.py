@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+from auv_npc.protocol.ids import MAV_SEVERITY_INFO, MAV_SEVERITY_WARNING
 from auv_npc.protocol.messages import Message, Statustext
 from auv_npc.protocol.mission_ids import (
     MAV_CMD_DO_JUMP,
@@ -38,8 +39,6 @@ from auv_npc.protocol.mission_ids import (
     MAV_MISSION_TYPE_MISSION,
     MAV_MISSION_TYPE_RALLY,
     MAV_MISSION_UNSUPPORTED,
-    MAV_SEVERITY_INFO,
-    MAV_SEVERITY_WARNING,
     MISSION_RESULT_NAMES,
 )
 from auv_npc.protocol.mission_messages import (

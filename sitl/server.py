@@ -32,6 +32,7 @@ from auv_npc.protocol.messages import (
 from auv_npc.protocol.signing import load_key
 from auv_npc.protocol.transport import Transport
 from auv_npc.sitl import reports
+from auv_npc.sitl.ardusub import text_severity
 from auv_npc.sitl.boot import boot_vehicle
 from auv_npc.sitl.clocks import PHYSICS_STEP_S, WaitWatch, run_lockstep, run_realtime
 from auv_npc.sitl.dynamics import PlantState, initial_state
@@ -55,7 +56,6 @@ from auv_npc.sitl.water import WATER_PERIOD_S, WaterSchedule
 log = logging.getLogger("auv_npc.sitl")
 
 REST = (0.0, 0.0, 0.0, 0.0)  # no thrust on any axis
-SEVERITY_WARNING = 4
 
 
 class SitlServer:
@@ -147,7 +147,7 @@ class SitlServer:
 
     def flush_events(self) -> None:
         for text in self.sub.events:
-            self.transport.send(Statustext(SEVERITY_WARNING, text[:50]))
+            self.transport.send(Statustext(text_severity(text), text[:50]))
             log.info("vehicle: %s at t=%.2f s", text, self.t)
             self.transport.send(reports.heartbeat(self.sub))  # arming, failsafe changes are seen at once
         self.sub.events.clear()

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from auv_npc.protocol.ids import MAV_CMD_DO_SET_MISSION_CURRENT
+from auv_npc.protocol.ids import MAV_CMD_DO_SET_MISSION_CURRENT, MAV_SEVERITY_INFO
 from auv_npc.protocol.messages import Message, Statustext
 from auv_npc.protocol.mission_ids import MAV_MISSION_ACCEPTED, MAV_MISSION_TYPE_MISSION
 from auv_npc.protocol.mission_messages import MissionAck, MissionCount, MissionCurrent
@@ -16,8 +16,6 @@ from auv_npc.service.flight.pilot import Pilot
 from auv_npc.service.link.vehicle_link import VehicleLink
 from auv_npc.service.mission.fetch import OriginFetch, VehicleMissionFetch
 from auv_npc.service.supervisor.preflight_checks import reference_extent
-
-SEVERITY_INFO = 6
 
 
 @dataclass(frozen=True)
@@ -185,7 +183,7 @@ class MissionTraffic:
         total = len(ref.legs)
         item = ref.legs[leg].target_seq
         text = f"auv-npc: leg {leg + 1}/{total}" + (f" to item {item}" if item is not None else "")
-        self.link.tell_ground_station(Statustext(SEVERITY_INFO, text[:50]))
+        self.link.tell_ground_station(Statustext(MAV_SEVERITY_INFO, text[:50]))
         out: list[Action] = [
             Emit("info", "mission_leg", text, vehicle_time, {"leg": leg, "legs": total, "item": item})
         ]

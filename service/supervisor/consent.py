@@ -6,11 +6,11 @@ A part of `Supervisor` (supervisor.py holds its state); split by topic only to k
 
 from __future__ import annotations
 
-from auv_npc.protocol.ids import mode_name
+from auv_npc.protocol.ids import MAV_SEVERITY_INFO, MAV_SEVERITY_WARNING, mode_name
 from auv_npc.protocol.vehicle_commands import result_name
 from auv_npc.service.actions import Action, SendAck, SendStatustext, emit
 from auv_npc.service.supervisor import engagement
-from auv_npc.service.supervisor.engagement import SEVERITY_INFO, SEVERITY_WARNING, Conditions
+from auv_npc.service.supervisor.engagement import Conditions
 from auv_npc.service.supervisor.operator_commands import OperatorCommand
 from auv_npc.service.supervisor.phases import FLYING
 
@@ -36,7 +36,7 @@ class Consent:
         out.append(emit(level, f"operator_{cmd.intent.value}", message, source=list(cmd.source)))
         if reply.event == "release":
             return out + self._release(now, reply.message, by_operator=True)
-        severity = SEVERITY_INFO if reply.result == 0 else SEVERITY_WARNING
+        severity = MAV_SEVERITY_INFO if reply.result == 0 else MAV_SEVERITY_WARNING
         out.append(SendStatustext(severity, reply.message))
         if reply.event == "start":
             self._go("start", now)
@@ -111,7 +111,8 @@ class Consent:
         what = "a resume (auv-npc resume)" if self.cfg.engage_on_arm else "the operator's start"
         text = f"waiting for {what}: auv-npc engage/resume, or MAV_CMD_MISSION_START to system "
         text += f"{self.cfg.sysid} component 191; arming alone does not engage"
-        return [emit("info", "waiting_for_start", text), SendStatustext(SEVERITY_INFO, "waiting for start")]
+        told = SendStatustext(MAV_SEVERITY_INFO, "waiting for start")
+        return [emit("info", "waiting_for_start", text), told]
 
     def _mode_names(self) -> str:
         return "/".join(mode_name(m) for m in sorted(self.cfg.flight_modes))

@@ -16,7 +16,6 @@ from auv_npc.protocol.ids import MAV_RESULT_ACCEPTED, MAV_RESULT_DENIED, MAV_RES
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import FLYING, RUNNING, Phase
 
-SEVERITY_ERROR, SEVERITY_WARNING, SEVERITY_NOTICE, SEVERITY_INFO = 3, 4, 5, 6
 STATUSTEXT_CHARS = 50  # MAVLink 1's STATUSTEXT field: what every ground station shows whole
 
 

@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import math
 
+from auv_npc.protocol.ids import MAV_SEVERITY_INFO, MAV_SEVERITY_WARNING
 from auv_npc.service.actions import Action, Answer, Engage, RestartController, SendStatustext, emit
 from auv_npc.service.flight.intake import RESTARTS, Intake, Verdict
 from auv_npc.service.supervisor import engagement
-from auv_npc.service.supervisor.engagement import SEVERITY_INFO, SEVERITY_WARNING
 from auv_npc.service.supervisor.phases import EXIT_ABORTED, EXIT_OK, FLYING, RUNNING, Phase
 
 Wrench = tuple[float, float, float]
@@ -69,7 +69,7 @@ class FlightRules:
             ]
             out += [
                 emit("info", "guidance_resumed", "the same mission, controller re-initialised", intake.t),
-                SendStatustext(SEVERITY_INFO, "fresh state: guidance resumed"),
+                SendStatustext(MAV_SEVERITY_INFO, "fresh state: guidance resumed"),
             ]
         # the conditions cost a little: looked at in READY only, once a state, never per state flown
         conditions = self._conditions(now) if self.phase is Phase.READY else None
@@ -86,7 +86,7 @@ class FlightRules:
                 self.mission_start_vehicle_time = intake.t
             mission_t = self._elapsed - self._mission_start
             message = f"engagement {self.engagements} at mission time {mission_t:.2f} s"
-            told = SendStatustext(SEVERITY_INFO, f"guidance engaged at mission t {mission_t:.1f} s")
+            told = SendStatustext(MAV_SEVERITY_INFO, f"guidance engaged at mission t {mission_t:.1f} s")
             out += [Engage(), emit("info", "guidance_engaged", message, intake.t), told]
             self.track.restart()
         elif self.phase is Phase.ENGAGED and intake.verdict in RESTARTS:
@@ -108,7 +108,7 @@ class FlightRules:
         self.left_because = reason
         self.neutrals.start_burst(now)
         message = f"{reason}; a neutral burst, then no MANUAL_CONTROL"
-        told = SendStatustext(SEVERITY_WARNING, f"disengaged: {reason}")
+        told = SendStatustext(MAV_SEVERITY_WARNING, f"disengaged: {reason}")
         return [emit("warn", "guidance_disengaged", message), told, RestartController("disengaged")]
 
     def _release(self, now: float, reason: str, by_operator: bool = False) -> list[Action]:
@@ -121,7 +121,7 @@ class FlightRules:
         if self.response is not None:
             self.response.restart()
         message = f"{reason}; a neutral burst, then no MANUAL_CONTROL until the operator starts again"
-        out += [emit("warn", "guidance_released", message), SendStatustext(SEVERITY_WARNING, reason)]
+        out += [emit("warn", "guidance_released", message), SendStatustext(MAV_SEVERITY_WARNING, reason)]
         return out + self._waiting(now, auto_start=not by_operator)
 
     def on_commanded(

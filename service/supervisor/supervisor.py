@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from auv_npc.protocol.ids import MODE_MANUAL, mode_name
+from auv_npc.protocol.ids import MAV_SEVERITY_ERROR, MAV_SEVERITY_INFO, MODE_MANUAL, mode_name
 from auv_npc.protocol.vehicle_commands import result_name
 from auv_npc.service.actions import (
     Action,
@@ -19,7 +19,6 @@ from auv_npc.service.actions import (
     emit,
 )
 from auv_npc.service.supervisor.consent import Consent
-from auv_npc.service.supervisor.engagement import SEVERITY_ERROR, SEVERITY_INFO
 from auv_npc.service.supervisor.flight_rules import FlightRules
 from auv_npc.service.supervisor.neutral_schedule import NeutralSchedule
 from auv_npc.service.supervisor.peers import PeerWatch
@@ -131,7 +130,7 @@ class Supervisor(FlightRules, Consent, Timers):
         self.exit_code, self.stop_reason = code, reason
         complete = name == "mission_complete" and not code
         text = told or ("mission complete" if complete else f"stopped: {reason}")
-        said = SendStatustext(SEVERITY_ERROR if code else SEVERITY_INFO, text)
+        said = SendStatustext(MAV_SEVERITY_ERROR if code else MAV_SEVERITY_INFO, text)
         return [emit("error" if code else "info", name, reason, t), said, Finish(code, reason)]
 
     def _startup(self, step: StartupStep, now: float) -> list[Action]:

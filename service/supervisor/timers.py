@@ -5,7 +5,12 @@ A part of `Supervisor` (supervisor.py holds its state); split by topic only to k
 
 from __future__ import annotations
 
-from auv_npc.protocol.ids import MSG_ID_ATTITUDE, MSG_ID_GPS_RAW_INT, MSG_ID_LOCAL_POSITION_NED
+from auv_npc.protocol.ids import (
+    MAV_SEVERITY_WARNING,
+    MSG_ID_ATTITUDE,
+    MSG_ID_GPS_RAW_INT,
+    MSG_ID_LOCAL_POSITION_NED,
+)
 from auv_npc.protocol.vehicle_commands import message_interval
 from auv_npc.service.actions import (
     Action,
@@ -17,7 +22,6 @@ from auv_npc.service.actions import (
     SendTimesync,
     emit,
 )
-from auv_npc.service.supervisor.engagement import SEVERITY_WARNING
 from auv_npc.service.supervisor.phases import EXIT_OK, FLYING, RUNNING, Phase
 from auv_npc.service.supervisor.signing_watch import NOTHING_REFUSED, Refused
 from auv_npc.service.supervisor.startup import RETRY_S
@@ -65,7 +69,7 @@ class Timers:
             message = f"no fresh state for {age:.2f} s; sending neutral"
             out += [
                 emit("warn", "state_stale", message, self._last_state_t, wall_age_s=round(age, 3)),
-                SendStatustext(SEVERITY_WARNING, f"no fresh state for {age:.1f} s: neutral"),
+                SendStatustext(MAV_SEVERITY_WARNING, f"no fresh state for {age:.1f} s: neutral"),
             ]
             out.append(RestartController("state stale"))
         if self.neutrals.due(now, self.phase is Phase.HELD):

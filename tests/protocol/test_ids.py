@@ -5,6 +5,7 @@ from auv_npc.protocol.mavlink import mav
 def test_the_plain_numbers_are_the_dialects() -> None:
     for name, value in vars(ids).items():
         prefixes = ("MAV_CMD_", "MAV_RESULT_", "MAV_TYPE_", "MAV_AUTOPILOT_", "MAV_STATE_", "MSG_ID_")
+        prefixes += ("MAV_SEVERITY_",)
         if name.startswith(prefixes) and not name.endswith("_NAMES"):
             wire = name.replace("MSG_ID_", "MAVLINK_MSG_ID_")
             assert getattr(mav, wire) == value, name

@@ -1,7 +1,8 @@
 import dataclasses
 
+from auv_npc.protocol.ids import MAV_SEVERITY_CRITICAL, MAV_SEVERITY_INFO, MAV_SEVERITY_WARNING
 from auv_npc.protocol.mavlink import MODE_MANUAL, MODE_STABILIZE
-from auv_npc.sitl.ardusub import FS_PILOT_DISARM, SubState
+from auv_npc.sitl.ardusub import FS_PILOT_DISARM, SubState, text_severity
 
 
 def test_manual_control_acts_only_armed_in_manual_from_the_gcs() -> None:
@@ -41,6 +42,18 @@ def test_pilot_input_failsafe_warns_then_can_disarm() -> None:
     s2.arm(10.0, True)
     assert s2.check_failsafe(13.5)
     assert not s2.armed
+
+
+def test_the_vehicles_texts_go_at_arduSubs_severities() -> None:
+    s = SubState()
+    s.arm(0.0, True)
+    s.check_failsafe(3.1)
+    s.manual_control_gate(3.2, 255, 1, buttons=1 << 12)  # the gain down: "#Gain: ..."
+    said = {text: text_severity(text) for text in s.events}
+    assert said["Lost manual control"] == MAV_SEVERITY_CRITICAL
+    assert [v for k, v in said.items() if k.startswith("#Gain")] == [MAV_SEVERITY_INFO]
+    assert said["Armed"] == MAV_SEVERITY_WARNING  # the SITL's own
+    assert text_severity("#Input Hold Set") == MAV_SEVERITY_INFO
 
 
 def test_unknown_mode_and_param_are_refused() -> None:
