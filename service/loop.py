@@ -156,8 +156,9 @@ class ServiceLoop(Dispatch):
                 flight.depth_ref,
             )
             self.execute(self.mission.progress(flight.output.t, state.t), now)
-            off, saturation = self.pilot.off_path(flight), self.pilot.config.saturation
-            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, saturation, off), now)
+            off = self.pilot.off_path(flight), self.pilot.off_depth(flight, state.z)
+            limits = self.pilot.config.saturation
+            self.execute(self.sup.on_commanded(now, state.t, flight.wrench, limits, *off), now)
         if self.telemetry is not None and answer is not Answer.SILENT:
             self.telemetry.publish_step(state, intake.eta, flight, self.link_summary())
 

@@ -128,6 +128,17 @@ class Pilot:
         x_ref, y_ref, _ = self.reference.sample(flight.mission_time - self.config.error_lag).eta
         return math.hypot(flight.output.xi[0] - x_ref, flight.output.xi[1] - y_ref)
 
+    def off_depth(self, flight: Flight, depth: float) -> float:
+        """m from the depth the plan holds now to `depth`, as the metrics score it (down positive); 0 if the
+        depth hold did not run, and while the plan climbs or dives: a vehicle may lag a moving plan by more
+        than the track watch allows and still follow it (the Heavy at a 25 % gain, which cannot climb at
+        the plan's 0.2 m/s, lags a 10 m climb by up to 1.4 m, as its `pilot_gain` event warns)."""
+        if flight.depth_ref is None or flight.mission_time is None or self.reference is None:
+            return 0.0
+        if abs(self.depth_at(flight.mission_time).z_dot) > 1e-9:
+            return 0.0
+        return depth - flight.depth_ref
+
     def replica(self) -> Pilot:
         """A pilot on the same configuration, vehicle and path, with a controller and depth hold of its own:
         what `service/rehearsal/replica.py` rehearses on. Nothing it does reaches this one."""

@@ -125,13 +125,20 @@ class FlightRules:
         return out + self._waiting(now, auto_start=not by_operator)
 
     def on_commanded(
-        self, now: float, t: float, wrench: Wrench, saturation: Wrench | None, off_path: float = 0.0
+        self,
+        now: float,
+        t: float,
+        wrench: Wrench,
+        saturation: Wrench | None,
+        off_path: float = 0.0,
+        off_depth: float = 0.0,
     ) -> list[Action]:
-        """A command the controller flew, the vehicle `off_path` m from where its mission says it should be:
-        is it following (no chatter, as its profile says; not off its path and not closing)?"""
+        """A command the controller flew, the vehicle `off_path` m in the plane and `off_depth` m in depth
+        from where its mission says it should be: is it following (no chatter, as its profile says; not off
+        its path or its depth plan and not closing)?"""
         if self.phase not in FLYING:
             return []
-        lost = self.track.observe(t, off_path)
+        lost = self.track.observe(t, off_path, off_depth)
         if lost is not None:
             return self._off_path(now, t, lost)
         if self.response is None or self.mismatch is not None:

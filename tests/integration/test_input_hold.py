@@ -31,11 +31,11 @@ class Pilot:
         )
         self.texts: list[str] = []
 
-    def sticks(self, seconds: float, x: int, buttons: int = 0) -> None:
+    def sticks(self, seconds: float, x: int, buttons: int = 0, z: int = 500) -> None:
         """MANUAL_CONTROL at 10 Hz for `seconds` (at least one), as a joystick sends it; the texts kept."""
         end = time.monotonic() + seconds
         while True:
-            self.mav.mav.manual_control_send(1, x, 0, 500, 0, buttons)
+            self.mav.mav.manual_control_send(1, x, 0, z, 0, buttons)
             self.listen(0.1)
             if time.monotonic() >= end:
                 return
@@ -100,11 +100,13 @@ def test_after_a_takeover_the_service_waits_out_the_pilots_input_hold_then_flies
     assert "the pilot's input hold is set" in log and "not engaging" in log
 
 
+# a full stick ahead, or full up (the vehicle surfaces from its 2 m survey depth)
+@pytest.mark.parametrize(("off", "x", "z"), [("path", 1000, 500), ("depth plan", 0, 1000)])
 def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_and_ends_the_run(
-    tmp_path: Path,
+    tmp_path: Path, off: str, x: int, z: int
 ) -> None:
-    """The texts came before the service: it cannot know. ArduSub adds a full stick ahead to all it sends,
-    so the controller can never push back; the track watch ends the run, exit 3, not 'mission flown'."""
+    """The texts came before the service: it cannot know. ArduSub adds the held sticks to all it sends, so
+    the controller can never push back; the track watch ends the run, exit 3, not 'mission flown'."""
     vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
     routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
     router = subprocess.Popen([*CLI, "router", *routes])
@@ -119,9 +121,9 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
         end = time.monotonic() + 30.0
         while not pilot.texts and time.monotonic() < end:  # the vehicle there, armed by his button 6
             pilot.sticks(0.3, 0, 1 << 6)
-        pilot.sticks(0.3, 1000)
-        pilot.sticks(0.0, 1000, HOLD)
-        pilot.sticks(0.3, 0)  # let go: ArduSub flies full ahead on neutral sticks
+        pilot.sticks(0.3, x, z=z)
+        pilot.sticks(0.0, x, HOLD, z=z)
+        pilot.sticks(0.3, 0)  # let go: ArduSub flies the held sticks on neutral ones
         assert INPUT_HOLD_SET in pilot.texts, pilot.texts
         serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--engage", "on-arm", *rov]
         argv = [*serve, "--mission", "lawnmower", "--no-telemetry", "--out", str(tmp_path)]
@@ -134,5 +136,5 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
         router.terminate()
         router.wait(10)
     metrics = json.loads((tmp_path / "latest" / "metrics.json").read_text())
-    assert "off its path and not closing" in metrics["stop_reason"], metrics["stop_reason"]
+    assert f"off its {off} and not closing" in metrics["stop_reason"], metrics["stop_reason"]
     assert metrics["events"]["off_path"] == 1 and metrics["exit_code"] == 3

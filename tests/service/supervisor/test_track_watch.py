@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 from auv_npc.protocol.messages import ManualControl
@@ -11,7 +12,7 @@ from auv_npc.service.flight.pilot import Flight, Pilot, controller_config
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import EXIT_ABORTED, Phase
-from auv_npc.service.supervisor.track_watch import CLOSING_M, FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
+from auv_npc.service.supervisor.track_watch import CLOSING_M, DEPTH, FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
 from auv_npc.vehicles.profile import load_profile
 from tests.service.supervisor.test_engagement import _command, _names, _standby, _started, _state, _sup
 
@@ -49,6 +50,30 @@ def test_a_vehicle_catching_up_on_its_path_is_following_it() -> None:
     assert said is not None and "not closing" in said
 
 
+def test_a_vehicle_off_its_depth_plan_and_not_closing_is_not_following_above_or_below_it() -> None:
+    for sign in (1.0, -1.0):  # below the plan (a held dive), above it (a held climb, a lost thruster)
+        w = TrackWatch()
+        assert w.observe(0.0, 0.0, sign * 3.0) is None  # the rejoin's minute
+        assert w.observe(GRACE_S, 0.0, sign * DEPTH.off_m) is None  # at the limit: not beyond it
+        said = None
+        for k in range(round(FOR_S / 0.05) + 1):  # beyond, drifting away at 0.01 m/s
+            t = GRACE_S + 0.05 * (k + 1)
+            said = w.observe(t, 0.4, sign * (DEPTH.off_m + 0.1 + 0.01 * (t - GRACE_S)))
+            assert (said is None) is (k < round(FOR_S / 0.05))
+        assert said is not None and "m off its depth plan and not closing" in said and "vertical" in said
+
+
+def test_a_depth_catch_up_at_the_depth_rate_is_following_and_a_planar_verdict_comes_first() -> None:
+    w = TrackWatch()
+    w.observe(0.0, 0.0, 0.0)
+    for k in range(round(40.0 / 0.05)):  # 6 m above the plan after a takeover, closing at 0.2 m/s
+        t = GRACE_S + 0.05 * k
+        assert w.observe(t, 0.0, -max(6.0 - 0.2 * (t - GRACE_S), 0.0)) is None
+    for k in range(round(FOR_S / 0.05) + 1):
+        said = w.observe(200.0 + 0.05 * k, OFF_PATH_M + 1.0, DEPTH.off_m + 1.0)
+    assert said is not None and "off its path" in said
+
+
 def test_the_distance_is_from_where_the_mission_says_the_vehicle_should_be_now_whatever_the_delay() -> None:
     infante = load_profile("infante")
     pilot = Pilot(controller_config("default", infante, 4.0), MissionSpec("paper-circle"), infante, 1)
@@ -63,6 +88,28 @@ def test_the_distance_is_from_where_the_mission_says_the_vehicle_should_be_now_w
     assert pilot.off_path(flight(here)) < 1e-9  # on its path at d = 4 s: nothing off
     assert pilot.off_path(flight(where_d_ago)) > 1.0
     assert pilot.off_path(Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, 100.0)) == 0.0
+    aimed = Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, 100.0, depth_ref=4.0)
+    assert pilot.off_depth(aimed, 5.5) == 1.5 and pilot.off_depth(aimed, 3.0) == -1.0
+    assert pilot.off_depth(Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, 100.0), 9.0) == 0.0
+
+
+def test_the_depth_is_judged_where_the_plan_holds_a_depth_not_in_a_climb_or_dive(tmp_path: Path) -> None:
+    heavy, mission = load_profile("bluerov2-heavy"), tmp_path / "dive.toml"
+    legs = ((0, 2), (30, 8), (60, 8))  # north m, depth m: a 6 m dive on the first leg
+    points = "".join(f"[[waypoints]]\nnorth = {n}\neast = 0.0\ndepth = {z}\n" for n, z in legs)
+    mission.write_text(f'name = "a dive"\nspeed = 0.3\n{points}')
+    pilot = Pilot(controller_config("default", heavy, 0.5), MissionSpec(str(mission)), heavy, 1)
+    pilot.engage(SimpleNamespace(eta=(0.0, 0.0, 0.0)), 2.0)  # type: ignore[arg-type]
+    times = [0.5 * k for k in range(2000)]
+    moving = next(t for t in times if abs(pilot.depth_at(t).z_dot) > 0.01)
+    holding = next(t for t in times if t > moving and pilot.depth_at(t).z_dot == 0.0)
+
+    def off(t: float, below: float) -> float:
+        aim = pilot.depth_at(t).z
+        flight = Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, t, depth_ref=aim)
+        return pilot.off_depth(flight, aim + below)
+
+    assert off(moving, 3.0) == 0.0 and off(holding, 3.0) == 3.0 and off(holding, -2.0) == -2.0
 
 
 def _flying(on_arm: bool):
@@ -77,13 +124,13 @@ def _flying(on_arm: bool):
     return s
 
 
-def _beyond(s, start: float, seconds: float, distance: float = 8.0) -> list:
-    """Commands flown `distance` m off for `seconds` of vehicle time from `start`: the last answer (empty
-    while nothing is decided)."""
+def _beyond(s, start: float, seconds: float, distance: float = 8.0, depth: float = 0.0) -> list:
+    """Commands flown `distance` m off in the plane and `depth` m in depth for `seconds` of vehicle time from
+    `start`: the last answer (empty while nothing is decided)."""
     actions: list = []
     for k in range(round(seconds / 0.05) + 1):
         t = start + 0.05 * k
-        actions = s.on_commanded(t, t, STILL, None, distance)
+        actions = s.on_commanded(t, t, STILL, None, distance, depth)
         if actions:
             break
     return actions
@@ -105,6 +152,13 @@ def test_off_its_path_the_engagement_ends_and_with_on_arm_the_run_ends_with_exit
             assert sum(isinstance(a, SendNeutral) for a in later) == 5  # the burst, then nothing
             s.on_stop(now + 5.0, "SIGTERM")
             assert s.exit_code == EXIT_ABORTED and "off its path at vehicle time" in s.stop_reason
+
+
+def test_off_its_depth_plan_the_run_with_on_arm_ends_with_exit_3_saying_so() -> None:
+    s = _flying(True)
+    actions = _beyond(s, 1.1, GRACE_S + FOR_S + 0.1, distance=0.0, depth=-2.0)
+    assert "off_path" in _names(actions) and s.exit_code == EXIT_ABORTED
+    assert "2.0 m off its depth plan" in s.stop_reason
 
 
 def test_the_watch_counts_from_each_engagement() -> None:
