@@ -203,7 +203,9 @@ def metrics(config: ServiceConfig, loop: ServiceLoop, cpu_end_s: float | None = 
     out["controller_divergences"] = len(sup.divergences)
     out["diverged_at_vehicle_s"] = sup.divergences
     out["profile_mismatch"] = sup.mismatch
-    out["off_path_at_vehicle_s"] = sup.off_path_at  # track_watch.py: not following its mission
+    off = sup.off_track  # track_watch.py: not following its mission (its path, or its depth plan)
+    out["off_path_at_vehicle_s"] = off.t if off is not None else None
+    out["off_path_kind"] = off.what if off is not None else None
     if sup.divergences:
         out["diverged"] = True  # the controller's own word, whatever the trace's errors say
     lat = stats.latency_us

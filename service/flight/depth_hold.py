@@ -26,8 +26,15 @@ class DepthGains:
     bandwidth: float = 0.5  # rad/s, natural frequency of the predicted depth error
     damping_ratio: float = 1.0
     weight_time: float = 6.0  # s: how fast the net-weight estimate follows a standing depth error
-    weight_band: float = 0.5  # m: a larger error is learnt from as this large (far off, it is more the dive)
-    settled_rate: float = 0.03  # m/s: and only with the heave rate this close to the reference's
+    # m: a larger error is learnt from as this large, a rate limit (0.45 N/s on the Heavy): a vehicle at rest
+    # far off, as at the start of a catch-up, counts as settled for a moment
+    weight_clip: float = 0.5
+    # N either side of the profile's figure the learnt weight stays in (2 kg of ballast): a vehicle held where
+    # it cannot go (snagged, a held throttle) would otherwise wind it up to the thrust and keep it after
+    weight_span: float = 20.0
+    settled_rate: float = 0.03  # m/s: learnt only with the heave rate this close to the reference's ...
+    surface: float = 0.1  # m: ... deeper than this (at the surface the hull is not all under water) ...
+    # ... and with the last command within the thrust limit (a saturated loop's error is not its weight)
 
 
 class DepthHold:
@@ -50,6 +57,7 @@ class DepthHold:
         """From the next state, with nothing in flight; the learnt net weight is kept (the vehicle's own)."""
         self._sent: deque[float] = deque([0.0] * round(self.delay / self.period))  # commands still in flight
         self._last_t: float | None = None
+        self._saturated = False  # the last command was at the thrust limit
 
     def predict(self, z: float, w: float) -> tuple[float, float]:
         """(z, w) when the command computed now acts: the model through the commands in flight."""
@@ -66,14 +74,16 @@ class DepthHold:
             raise ValueError(f"non-finite depth state: t={t}, z={z}, w={w}")
         g = self.gains
         error, settled = z - ref_now.z, abs(w - ref_now.z_dot) < g.settled_rate
-        if self._last_t is not None and t > self._last_t and settled:
+        learns = settled and z > g.surface and not self._saturated
+        if self._last_t is not None and t > self._last_t and learns:
             # the weight the loop carries shows as a standing error with the vehicle settled (while it moves
-            # towards the aim, an error is the dive, not the weight): learn it. Far off, at the band's rate:
-            # learning only within the band left a vehicle 8 N heavier than its profile 0.82 m off for good,
-            # the PD's stiffness (inertia x bandwidth^2) holding it there. No more than the thrust carries.
-            learnt = min(max(error, -g.weight_band), g.weight_band)
-            self.weight += learnt * self.model.inertia / g.weight_time**2 * (t - self._last_t)
-            self.weight = min(max(self.weight, -self.z_limit), self.z_limit)
+            # towards the aim, an error is the dive, not the weight): learn it, however far off. Learning
+            # only within 0.5 m of the aim left a vehicle 8 N heavier than its profile 0.82 m off for good,
+            # the PD's stiffness (inertia x bandwidth^2, 8 N/m on the Heavy) holding it there.
+            learnt = min(max(error, -g.weight_clip), g.weight_clip)
+            weight = self.weight + learnt * self.model.inertia / g.weight_time**2 * (t - self._last_t)
+            base = self.model.buoyancy_offset
+            self.weight = min(max(weight, base - g.weight_span), base + g.weight_span)
         self._last_t = t
         zp, wp = self.predict(z, w)
         m = self.model
@@ -81,6 +91,7 @@ class DepthHold:
         accel += g.bandwidth**2 * (ref_ahead.z - zp)
         drag = m.z_w * wp + m.z_ww * abs(wp) * wp
         force = m.inertia * accel - drag - self.weight
+        self._saturated = abs(force) >= self.z_limit
         force = min(max(force, -self.z_limit), self.z_limit)
         self._sent.append(force)
         self._sent.popleft()

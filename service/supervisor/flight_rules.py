@@ -12,6 +12,7 @@ from auv_npc.service.actions import Action, Answer, Engage, RestartController, S
 from auv_npc.service.flight.intake import RESTARTS, Intake, Verdict
 from auv_npc.service.supervisor import engagement
 from auv_npc.service.supervisor.phases import EXIT_ABORTED, EXIT_OK, FLYING, RUNNING, Phase
+from auv_npc.service.supervisor.track_watch import OffTrack
 
 Wrench = tuple[float, float, float]
 # states in a row beyond --max-tilt-deg that end the run: one wild attitude is answered with neutral only,
@@ -140,19 +141,19 @@ class FlightRules:
             return []
         lost = self.track.observe(t, off_path, off_depth)
         if lost is not None:
-            return self._off_path(now, t, lost)
+            return self._off_path(now, lost)
         if self.response is None or self.mismatch is not None:
             return []
         mismatch = self.response.commanded(t, wrench, saturation)
         return self._abort(now, mismatch, t) if mismatch is not None else []
 
-    def _off_path(self, now: float, t: float, reason: str) -> list[Action]:
-        """Off its path: as a divergence, that engagement is over, never re-tried by itself."""
-        self.off_path_at = t
+    def _off_path(self, now: float, off: OffTrack) -> list[Action]:
+        """Off its path or depth plan: as a divergence, that engagement is over, never re-tried by itself."""
+        self.off_track, told = off, f"off its {off.what}: stopped"
         if self.cfg.engage_on_arm:
-            told = "off its path: stopped"
-            return self._finish("abort", now, EXIT_ABORTED, f"{reason}; the run ends", "off_path", t, told)
-        return [emit("error", "off_path", reason, t), *self._release(now, "off its path: stopped")]
+            ends = f"{off.reason}; the run ends"
+            return self._finish("abort", now, EXIT_ABORTED, ends, "off_path", off.t, told)
+        return [emit("error", "off_path", off.reason, off.t), *self._release(now, told)]
 
     def _response(self, intake: Intake) -> str | None:
         """The vehicle against its profile's envelope (service/supervisor/response_check.py), while flying."""

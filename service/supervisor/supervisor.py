@@ -29,7 +29,7 @@ from auv_npc.service.supervisor.rate import RateMonitor
 from auv_npc.service.supervisor.response_check import ResponseCheck
 from auv_npc.service.supervisor.startup import RETRY_S, Startup, StartupStep
 from auv_npc.service.supervisor.timers import Timers
-from auv_npc.service.supervisor.track_watch import TrackWatch
+from auv_npc.service.supervisor.track_watch import OffTrack, TrackWatch
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class Supervisor(FlightRules, Consent, Timers):
         self.mismatch: str | None = None  # the vehicle is not the profile's: why
         self.tilted_states = 0  # flown states in a row beyond --max-tilt-deg
         self.track = TrackWatch()  # the vehicle off its path (track_watch.py)
-        self.off_path_at: float | None = None  # vehicle time it was last found off its path
+        self.off_track: OffTrack | None = None  # when and how it was last found off its path or depth plan
         self._blocked: tuple[str, tuple[int, int]] | None = None  # the other controller last said
         self.input_hold = False  # ArduSub said the pilot's input hold is set (consent.py)
         self._next_waiting = 0.0
@@ -121,12 +121,13 @@ class Supervisor(FlightRules, Consent, Timers):
         the exit code."""
         self.flying_when_stopped = self.phase in FLYING or self.neutrals.burst_left > 0
         self._go(event, now)
-        if code == EXIT_OK and (self.divergences or self.mismatch or self.off_path_at is not None):
+        off = self.off_track
+        if code == EXIT_OK and (self.divergences or self.mismatch or off is not None):
             code = EXIT_ABORTED  # the exit code tells a run that diverged or went off its path
             if self.divergences:
                 reason += f" (the controller diverged {len(self.divergences)} time(s))"
-            if self.off_path_at is not None:
-                reason += f" (off its path at vehicle time {self.off_path_at:.1f} s)"
+            if off is not None:
+                reason += f" (off its {off.what} at vehicle time {off.t:.1f} s)"
         self.exit_code, self.stop_reason = code, reason
         complete = name == "mission_complete" and not code
         text = told or ("mission complete" if complete else f"stopped: {reason}")

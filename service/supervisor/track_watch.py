@@ -42,7 +42,15 @@ PATH = Limit("path", 5.0, 1.0, "the pilot's input hold? a thruster? a current be
 # takes to the surface is at most 2 m off. A catch-up at the profile's depth rate (0.2 m/s for the Heavy)
 # comes 2 m nearer in FOR_S; at a 25 % gain, 1.4 m (its 0.14 m/s climb).
 DEPTH = Limit("depth plan", 1.0, 0.5, "the pilot's input hold? a vertical thruster? its buoyancy?")
-OFF_PATH_M, CLOSING_M = PATH.off_m, PATH.closing_m
+
+
+@dataclass(frozen=True, slots=True)
+class OffTrack:
+    """A verdict: the vehicle not following its mission."""
+
+    t: float  # vehicle time
+    what: str  # what it is off (Limit.what)
+    reason: str
 
 
 class _Beyond:
@@ -55,7 +63,7 @@ class _Beyond:
     def restart(self) -> None:
         self._window = None
 
-    def observe(self, t: float, distance_m: float) -> str | None:
+    def observe(self, t: float, distance_m: float) -> OffTrack | None:
         if not distance_m > self.limit.off_m:  # NaN too: the controller refuses it
             self._window = None
             return None
@@ -67,10 +75,11 @@ class _Beyond:
         if distance_m <= then - self.limit.closing_m:  # catching up: a new window from here
             self._window = (t, distance_m)
             return None
-        return (
+        reason = (
             f"the vehicle is {distance_m:.1f} m off its {self.limit.what} and not closing ({then:.1f} m "
             f"{t - since:.0f} s before): it does not answer its commands ({self.limit.causes})"
         )
+        return OffTrack(t, self.limit.what, reason)
 
 
 class TrackWatch:
@@ -84,7 +93,7 @@ class TrackWatch:
         self._path.restart()
         self._depth.restart()
 
-    def observe(self, t: float, off_path_m: float, off_depth_m: float = 0.0) -> str | None:
+    def observe(self, t: float, off_path_m: float, off_depth_m: float = 0.0) -> OffTrack | None:
         """The distances at vehicle time t (m off the path in the plane, m off the depth plan); a reason to
         stop flying when one stays beyond its limit, not closing."""
         if self._first is None or t < self._first:  # the first, or a vehicle clock that went back

@@ -138,3 +138,4 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
     metrics = json.loads((tmp_path / "latest" / "metrics.json").read_text())
     assert f"off its {off} and not closing" in metrics["stop_reason"], metrics["stop_reason"]
     assert metrics["events"]["off_path"] == 1 and metrics["exit_code"] == 3
+    assert metrics["off_path_kind"] == off

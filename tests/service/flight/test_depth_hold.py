@@ -49,13 +49,20 @@ def test_it_goes_to_the_depth_and_holds_it_whatever_the_vehicle_weighs(weight: f
     assert max(depths) < 5.5  # no plunge on the way
 
 
-def test_a_weight_beyond_the_thrust_is_not_learnt_beyond_the_thrust() -> None:
+def test_a_vehicle_held_where_it_cannot_go_winds_no_weight_up() -> None:
     profile = load_profile("bluerov2-heavy")
-    hold = DepthHold(profile.heave_model(), profile.thrusters.z, DELAY, PERIOD)
-    aim = DepthSample(2.0, 0.0, 0.0)
-    for k in range(round(3600 / PERIOD)):  # an hour resting on the bottom 8 m below the aim
-        force = hold.command(k * PERIOD, 10.0, 0.0, aim, aim)
-    assert hold.weight == profile.thrusters.z and force == -profile.thrusters.z  # all it has, up
+    base, aim = profile.heave_model().buoyancy_offset, DepthSample(2.0, 0.0, 0.0)
+
+    def held(depth: float) -> DepthHold:
+        hold = DepthHold(profile.heave_model(), profile.thrusters.z, DELAY, PERIOD)
+        for k in range(round(600 / PERIOD)):  # ten minutes held still at `depth`
+            hold.command(k * PERIOD, depth, 0.0, aim, aim)
+        return hold
+
+    assert held(0.0).weight == base  # at the surface (a held throttle, too buoyant): nothing learnt
+    snagged = held(4.5)  # 2.5 m below the aim, snagged
+    assert snagged.weight == base + snagged.gains.weight_span  # no further than the span
+    assert held(10.0).weight < base + 1.0  # 8 m below: the command is at the thrust limit, nothing learnt
 
 
 def test_a_non_finite_depth_is_refused() -> None:

@@ -7,12 +7,12 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from auv_npc.protocol.messages import ManualControl
-from auv_npc.service.actions import Answer, Finish, SendNeutral
+from auv_npc.service.actions import Answer, Finish, SendNeutral, SendStatustext
 from auv_npc.service.flight.pilot import Flight, Pilot, controller_config
 from auv_npc.service.mission.catalogue import MissionSpec
 from auv_npc.service.supervisor.operator_commands import Intent
 from auv_npc.service.supervisor.phases import EXIT_ABORTED, Phase
-from auv_npc.service.supervisor.track_watch import CLOSING_M, DEPTH, FOR_S, GRACE_S, OFF_PATH_M, TrackWatch
+from auv_npc.service.supervisor.track_watch import DEPTH, FOR_S, GRACE_S, PATH, TrackWatch
 from auv_npc.vehicles.profile import load_profile
 from tests.service.supervisor.test_engagement import _command, _names, _standby, _started, _state, _sup
 
@@ -24,14 +24,14 @@ def test_only_a_distance_beyond_the_limit_and_not_closing_after_the_rejoins_minu
     assert w.observe(0.0, 50.0) is None  # this engagement's first command: its rejoin's minute begins
     assert w.observe(GRACE_S - 1.0, 50.0) is None
     g = GRACE_S
-    assert w.observe(g, OFF_PATH_M + 1.0) is None
+    assert w.observe(g, PATH.off_m + 1.0) is None
     assert w.observe(g + FOR_S - 0.1, 20.0) is None
-    assert w.observe(g + FOR_S - 0.05, OFF_PATH_M) is None  # back within it: counted afresh
+    assert w.observe(g + FOR_S - 0.05, PATH.off_m) is None  # back within it: counted afresh
     assert w.observe(g + FOR_S, math.nan) is None
     assert w.observe(g + FOR_S + 1.0, 6.0) is None
     said = w.observe(g + 2 * FOR_S + 1.0, 6.0)
-    assert said is not None and "6.0 m off its path and not closing (6.0 m 10 s before)" in said
-    assert "input hold" in said
+    assert said is not None and "6.0 m off its path and not closing (6.0 m 10 s before)" in said.reason
+    assert "input hold" in said.reason and said.what == "path" and said.t == g + 2 * FOR_S + 1.0
     w.restart()
     assert w.observe(g + 2 * FOR_S + 2.0, 6.0) is None and w.observe(g + 3 * FOR_S + 3.0, 6.0) is None
 
@@ -43,11 +43,11 @@ def test_a_vehicle_catching_up_on_its_path_is_following_it() -> None:
         t = GRACE_S + 0.05 * k
         assert w.observe(t, max(40.0 - 0.43 * (t - GRACE_S), 0.0)) is None
     said, start = None, 200.0
-    for k in range(round(FOR_S / 0.05) + 1):  # then closing by half of CLOSING_M in FOR_S: not following
+    for k in range(round(FOR_S / 0.05) + 1):  # then closing by half of PATH.closing_m in FOR_S: not following
         t = start + 0.05 * k
-        said = w.observe(t, 30.0 - 0.5 * CLOSING_M * (t - start) / FOR_S)
+        said = w.observe(t, 30.0 - 0.5 * PATH.closing_m * (t - start) / FOR_S)
         assert (said is None) is (k < round(FOR_S / 0.05))
-    assert said is not None and "not closing" in said
+    assert said is not None and "not closing" in said.reason
 
 
 def test_a_vehicle_off_its_depth_plan_and_not_closing_is_not_following_above_or_below_it() -> None:
@@ -60,7 +60,8 @@ def test_a_vehicle_off_its_depth_plan_and_not_closing_is_not_following_above_or_
             t = GRACE_S + 0.05 * (k + 1)
             said = w.observe(t, 0.4, sign * (DEPTH.off_m + 0.1 + 0.01 * (t - GRACE_S)))
             assert (said is None) is (k < round(FOR_S / 0.05))
-        assert said is not None and "m off its depth plan and not closing" in said and "vertical" in said
+        assert said is not None and said.what == "depth plan"
+        assert "m off its depth plan and not closing" in said.reason and "vertical" in said.reason
 
 
 def test_a_depth_catch_up_at_the_depth_rate_is_following_and_a_planar_verdict_comes_first() -> None:
@@ -70,8 +71,8 @@ def test_a_depth_catch_up_at_the_depth_rate_is_following_and_a_planar_verdict_co
         t = GRACE_S + 0.05 * k
         assert w.observe(t, 0.0, -max(6.0 - 0.2 * (t - GRACE_S), 0.0)) is None
     for k in range(round(FOR_S / 0.05) + 1):
-        said = w.observe(200.0 + 0.05 * k, OFF_PATH_M + 1.0, DEPTH.off_m + 1.0)
-    assert said is not None and "off its path" in said
+        said = w.observe(200.0 + 0.05 * k, PATH.off_m + 1.0, DEPTH.off_m + 1.0)
+    assert said is not None and said.what == "path"
 
 
 def test_the_distance_is_from_where_the_mission_says_the_vehicle_should_be_now_whatever_the_delay() -> None:
@@ -154,11 +155,18 @@ def test_off_its_path_the_engagement_ends_and_with_on_arm_the_run_ends_with_exit
             assert s.exit_code == EXIT_ABORTED and "off its path at vehicle time" in s.stop_reason
 
 
-def test_off_its_depth_plan_the_run_with_on_arm_ends_with_exit_3_saying_so() -> None:
-    s = _flying(True)
-    actions = _beyond(s, 1.1, GRACE_S + FOR_S + 0.1, distance=0.0, depth=-2.0)
-    assert "off_path" in _names(actions) and s.exit_code == EXIT_ABORTED
-    assert "2.0 m off its depth plan" in s.stop_reason
+def test_off_its_depth_plan_the_engagement_or_with_on_arm_the_run_ends_saying_so() -> None:
+    for on_arm in (False, True):
+        s = _flying(on_arm)
+        actions = _beyond(s, 1.1, GRACE_S + FOR_S + 0.1, distance=0.0, depth=-2.0)
+        told = [a.text for a in actions if isinstance(a, SendStatustext)]
+        assert "off_path" in _names(actions) and "off its depth plan: stopped" in told, told
+        assert s.off_track is not None and s.off_track.what == "depth plan"
+        if on_arm:
+            assert s.exit_code == EXIT_ABORTED and "2.0 m off its depth plan" in s.stop_reason
+        else:
+            s.on_stop(1.2 + GRACE_S + FOR_S, "SIGTERM")
+            assert s.exit_code == EXIT_ABORTED and "off its depth plan at vehicle time" in s.stop_reason
 
 
 def test_the_watch_counts_from_each_engagement() -> None:
