@@ -91,8 +91,10 @@ class DepthHold:
         accel += g.bandwidth**2 * (ref_ahead.z - zp)
         drag = m.z_w * wp + m.z_ww * abs(wp) * wp
         force = m.inertia * accel - drag - self.weight
-        self._saturated = abs(force) >= self.z_limit
-        force = min(max(force, -self.z_limit), self.z_limit)
+        # the states to come still answer the commands in flight: one at the limit among them gates learning
+        limit = self.z_limit
+        self._saturated = abs(force) >= limit or any(abs(f) >= limit for f in self._sent)
+        force = min(max(force, -limit), limit)
         self._sent.append(force)
         self._sent.popleft()
         return force

@@ -126,7 +126,8 @@ def test_a_long_takeover_is_caught_up_on_not_taken_for_a_vehicle_off_its_path(tm
         [*ROV, "--mission", "lawnmower"],
     )
     assert metrics["stop_reason"].startswith("mission flown to its end") and metrics["exit_code"] == 0
-    assert metrics["off_path_at_vehicle_s"] is None and len(metrics["engagements"]) == 2
+    assert metrics["off_path_at_vehicle_s"] is metrics["off_path_kind"] is None
+    assert len(metrics["engagements"]) == 2
 
 
 def test_a_gain_the_pilot_pressed_down_in_a_takeover_is_followed_after_it(tmp_path: Path) -> None:
