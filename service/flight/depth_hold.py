@@ -34,7 +34,7 @@ class DepthGains:
     weight_span: float = 20.0
     settled_rate: float = 0.03  # m/s: learnt only with the heave rate this close to the reference's ...
     surface: float = 0.1  # m: ... deeper than this (at the surface the hull is not all under water) ...
-    # ... and with the last command within the thrust limit (a saturated loop's error is not its weight)
+    # ... and with no command in flight at the thrust limit (a saturated loop's error is not its weight)
 
 
 class DepthHold:
@@ -57,7 +57,7 @@ class DepthHold:
         """From the next state, with nothing in flight; the learnt net weight is kept (the vehicle's own)."""
         self._sent: deque[float] = deque([0.0] * round(self.delay / self.period))  # commands still in flight
         self._last_t: float | None = None
-        self._saturated = False  # the last command was at the thrust limit
+        self._saturated = False  # a command in flight is at the thrust limit
 
     def predict(self, z: float, w: float) -> tuple[float, float]:
         """(z, w) when the command computed now acts: the model through the commands in flight."""

@@ -37,6 +37,7 @@ class Limit:
     causes: str  # what a vehicle off this way may have: the verdict's words
 
 
+# 5 m: five times the noisiest settled run's largest error
 PATH = Limit("path", 5.0, 1.0, "the pilot's input hold? a thruster? a current beyond its thrust?")
 # The depth plan's limit is tighter: a vehicle planned 2 m deep that a held z or a lost vertical thruster
 # takes to the surface is at most 2 m off. A catch-up at the profile's depth rate (0.2 m/s for the Heavy)
