@@ -17,6 +17,7 @@ import pytest
 from pymavlink import mavutil
 
 from auv_npc.harness.launch import CLI, Proc, free_udp_port, start
+from auv_npc.protocol.ids import SERVICE_COMPID
 from auv_npc.protocol.input_hold import INPUT_HOLD_DISABLED, INPUT_HOLD_SET
 from auv_npc.sitl.ardusub import INPUT_HOLD_BUTTON
 
@@ -128,7 +129,13 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
         serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--engage", "on-arm", *rov]
         argv = [*serve, "--mission", "lawnmower", "--no-telemetry", "--out", str(tmp_path)]
         service = start(argv, tmp_path / "s.log")
-        assert service.wait(120) == 3, service.text()[-3000:]
+        told, end = [], time.monotonic() + 120.0
+        while service.popen.poll() is None and time.monotonic() < end:  # what the ground station is told
+            msg = pilot.mav.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
+            if msg is not None and msg.get_srcComponent() == SERVICE_COMPID:
+                told.append(msg.text)
+        assert service.wait(10) == 3, service.text()[-3000:]
+        assert f"auv-npc: off its {off}: stopped" in told, told
     finally:
         for p in (service, sitl):
             if p is not None:
