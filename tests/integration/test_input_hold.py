@@ -109,7 +109,9 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
     """The texts came before the service: it cannot know. ArduSub adds the held sticks to all it sends, so
     the controller can never push back; the track watch ends the run, exit 3, not 'mission flown'."""
     vehicle_port, gcs_port, service_port = free_udp_port(), free_udp_port(), free_udp_port()
-    routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--out", str(service_port)]
+    # the service sends to a port the router holds from the start: a port it bound itself, long after it was
+    # picked, could be taken by then (the pilot's, the SITL's sockets)
+    routes = ["--listen", str(vehicle_port), "--listen", str(gcs_port), "--listen", str(service_port)]
     router = subprocess.Popen([*CLI, "router", *routes])
     rov = ["--profile", "bluerov2-heavy", "--delay", "0.5"]
     sitl_args = ["sitl", "--mavlink", f"udpout:127.0.0.1:{vehicle_port}", "--clock", "lockstep", *rov]
@@ -126,14 +128,18 @@ def test_a_hold_set_before_the_service_started_sends_the_vehicle_off_its_path_an
         pilot.sticks(0.0, x, HOLD, z=z)
         pilot.sticks(0.3, 0)  # let go: ArduSub flies the held sticks on neutral ones
         assert INPUT_HOLD_SET in pilot.texts, pilot.texts
-        serve = ["serve", "--mavlink", f"udpin:127.0.0.1:{service_port}", "--engage", "on-arm", *rov]
+        serve = ["serve", "--mavlink", f"udpout:127.0.0.1:{service_port}", "--engage", "on-arm", *rov]
         argv = [*serve, "--mission", "lawnmower", "--no-telemetry", "--out", str(tmp_path)]
         service = start(argv, tmp_path / "s.log")
-        told, end = [], time.monotonic() + 120.0
-        while service.popen.poll() is None and time.monotonic() < end:  # what the ground station is told
+        told, end, last = [], time.monotonic() + 120.0, None
+        while time.monotonic() < end:  # what the ground station is told, until 1 s after the service ended
             msg = pilot.mav.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
             if msg is not None and msg.get_srcComponent() == SERVICE_COMPID:
                 told.append(msg.text)
+            if service.popen.poll() is not None:
+                last = last or time.monotonic()
+                if time.monotonic() - last > 1.0:
+                    break
         assert service.wait(10) == 3, service.text()[-3000:]
         assert f"auv-npc: off its {off}: stopped" in told, told
     finally:
