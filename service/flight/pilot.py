@@ -48,6 +48,7 @@ class Flight:
     event: Emit | None = None
     heave: float = 0.0  # N down, the depth hold's command
     depth_ref: float | None = None  # m, where the depth hold aims now
+    depth_rate_ref: float = 0.0  # m/s, the depth plan's rate now (0 where it holds a depth)
 
 
 def controller_config(
@@ -133,9 +134,7 @@ class Pilot:
         depth hold did not run, and while the plan climbs or dives: a vehicle may lag a moving plan by more
         than the track watch allows and still follow it (the Heavy at a 25 % gain, which cannot climb at
         the plan's 0.2 m/s, lags a 10 m climb by up to 1.4 m, as its `pilot_gain` event warns)."""
-        if flight.depth_ref is None or flight.mission_time is None or self.reference is None:
-            return 0.0
-        if abs(self.depth_at(flight.mission_time).z_dot) > 1e-9:
+        if flight.depth_ref is None or abs(flight.depth_rate_ref) > 1e-9:
             return 0.0
         return depth - flight.depth_ref
 
@@ -231,4 +230,4 @@ class Pilot:
             message = f"{exc}; sending neutral and re-initialising"
             return self.neutral(mission_time, Emit("error", DIVERGED, message, intake.t))
         mc = self.channel.encode(out.wrench, heave)
-        return Flight(out.wrench, mc, out, mission_time, None, heave, now.z)
+        return Flight(out.wrench, mc, out, mission_time, None, heave, now.z, now.z_dot)

@@ -106,9 +106,10 @@ def test_the_depth_is_judged_where_the_plan_holds_a_depth_not_in_a_climb_or_dive
     holding = next(t for t in times if t > moving and pilot.depth_at(t).z_dot == 0.0)
 
     def off(t: float, below: float) -> float:
-        aim = pilot.depth_at(t).z
-        flight = Flight(STILL, ManualControl(1, 0, 0, 500, 0), None, t, depth_ref=aim)
-        return pilot.off_depth(flight, aim + below)
+        aim = pilot.depth_at(t)  # what Pilot.fly gives its Flight
+        mc = ManualControl(1, 0, 0, 500, 0)
+        flight = Flight(STILL, mc, None, t, depth_ref=aim.z, depth_rate_ref=aim.z_dot)
+        return pilot.off_depth(flight, aim.z + below)
 
     assert off(moving, 3.0) == 0.0 and off(holding, 3.0) == 3.0 and off(holding, -2.0) == -2.0
 
